@@ -1,0 +1,118 @@
+"""Natural-parameter continuation of gaits between parameter sets.
+
+A gait known at parameters p0 is followed along the straight line
+p(s) = p0 + s (p1 - p0), s in [0, 1], each fixed point warm-started from a
+secant prediction of the previous two; the step in s grows after successes and
+halves after failures.  A step that cannot be made even at ``min_ds`` ends the
+path: a fold (the branch turns back), a fall, or a gait that disappears.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .fixedpoint import FixedPointResult, find_fixed_point
+from .parameters import PARAM_NAMES, Parameters, ParameterError, ParameterWarning
+
+__all__ = ["ContinuationResult", "continue_gait", "path_parameters"]
+
+
+@dataclass(frozen=True)
+class ContinuationResult:
+    """End of a continuation: ``fixed_point`` at ``s_reached`` (1.0 when the target
+    was reached).  status "ok" or "not_reached"; reason says why."""
+
+    fixed_point: FixedPointResult | None
+    params: Parameters
+    s_reached: float
+    steps: int
+    status: str
+    reason: str
+    path: list = field(default_factory=list)   # [(s, state, max|lambda|)]
+
+    @property
+    def success(self) -> bool:
+        return self.status == "ok"
+
+
+def path_parameters(p0: Parameters, p1: Parameters, s: float) -> Parameters:
+    a0, a1 = p0.as_array(), p1.as_array()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        return Parameters.from_array(a0 + s * (a1 - a0))
+
+
+def _relative_change(p0: Parameters, p1: Parameters) -> float:
+    a0, a1 = p0.as_array(), p1.as_array()
+    scale = np.maximum(np.abs(a0), 0.05)
+    return float(np.max(np.abs(a1 - a0) / scale))
+
+
+def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0,
+                  p1: Parameters, *, max_rel_step: float = 0.02, min_ds: float = 1e-4,
+                  tol: float = 1e-12, jacobian: str = "exact",
+                  progress: Callable[[float], None] | None = None) -> ContinuationResult:
+    """Follow the gait with state x0 at parameters p0 to parameters p1.
+
+    max_rel_step : largest relative parameter change of a first step
+        (change / max(|value|, 0.05), the largest over the 13 parameters).
+    Every intermediate fixed point is solved to ``tol`` (the final one too).
+    Returns the last gait reached; never raises for a lost branch.
+    """
+    x0 = np.asarray(x0, dtype=float)
+    total = _relative_change(p0, p1)
+    fp0 = find_fixed_point(make_model(p0), x0, tol=tol, jacobian=jacobian)
+    if not fp0.success:
+        return ContinuationResult(fp0, p0, 0.0, 0, "not_reached",
+                                  f"no gait at the starting parameters: {fp0.reason}")
+    if total == 0.0:
+        return ContinuationResult(fp0, p0, 1.0, 0, "ok", "target equals start",
+                                  [(0.0, fp0.state, fp0.max_abs_eigenvalue)])
+    ds = min(1.0, max_rel_step / total)
+    s = 0.0
+    hist = [(0.0, fp0.state)]
+    path = [(0.0, fp0.state, fp0.max_abs_eigenvalue)]
+    fp = fp0
+    steps = 0
+    last_reason = ""
+    while s < 1.0:
+        s_try = min(1.0, s + ds)
+        if len(hist) >= 2:
+            (sa, xa), (sb, xb) = hist[-2], hist[-1]
+            guess = xb + (xb - xa) * (s_try - sb) / (sb - sa)
+        else:
+            guess = hist[-1][1]
+        try:
+            params = path_parameters(p0, p1, s_try)
+        except ParameterError as exc:
+            last_reason = f"invalid parameters on the path at s={s_try:.4g}: {exc}"
+            fp_try = None
+        else:
+            fp_try = find_fixed_point(make_model(params), guess, tol=tol, jacobian=jacobian,
+                                      max_iter=12)
+            if not fp_try.success:
+                last_reason = fp_try.reason
+        if fp_try is not None and fp_try.success:
+            s = s_try
+            fp = fp_try
+            steps += 1
+            hist.append((s, fp.state))
+            path.append((s, fp.state, fp.max_abs_eigenvalue))
+            if progress is not None:
+                progress(s)
+            ds = min(ds * 1.5, 0.25)
+            continue
+        ds *= 0.5
+        if ds < min_ds:
+            pr = path_parameters(p0, p1, s)
+            changed = [n for n, a, b in zip(PARAM_NAMES, p0.as_array(), p1.as_array()) if a != b]
+            desc = ", ".join(f"{n}={getattr(pr, n):.6g}" for n in changed)
+            return ContinuationResult(
+                fp, pr, s, steps, "not_reached",
+                f"continuation stopped at s={s:.4g} ({desc}): no gait one step further "
+                f"(fold, fall or loss of the branch); last failure: {last_reason}", path)
+    return ContinuationResult(fp, p1, 1.0, steps, "ok", f"reached in {steps} steps", path)

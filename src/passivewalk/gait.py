@@ -1,0 +1,100 @@
+"""Gaits at given parameters: a preset's fixed point, or continuation from it.
+
+The front door used by the CLI and the workflow: name a preset, optionally
+change some parameters, get the period-one gait there.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .continuation import ContinuationResult, continue_gait
+from .fixedpoint import DEFAULT_FD_STEP, FixedPointResult, find_fixed_point
+from .parameters import ParameterWarning, Parameters, get_preset
+from .stepmap import Options, Walker
+
+__all__ = ["GaitSolution", "solve_gait", "gait_to_dict"]
+
+
+@dataclass(frozen=True)
+class GaitSolution:
+    params: Parameters
+    fixed_point: FixedPointResult
+    continuation: ContinuationResult | None
+
+    @property
+    def status(self) -> str:
+        if self.continuation is not None and not self.continuation.success:
+            return "not_reached"
+        return self.fixed_point.status
+
+    @property
+    def reason(self) -> str:
+        if self.continuation is not None and not self.continuation.success:
+            return self.continuation.reason
+        return self.fixed_point.reason
+
+
+def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = None, *,
+               options: Options | None = None, jacobian: str = "exact",
+               fd_step: float = DEFAULT_FD_STEP, guess=None, progress=None) -> GaitSolution:
+    """The gait of ``preset`` with ``changes`` applied.
+
+    Without changes: Newton from the preset's printed q*.  With changes: Newton
+    at the preset, then continuation to the changed parameters (the exact
+    Jacobian drives the path; ``jacobian``='fd' makes the final Jacobian central
+    differences).  Raises ParameterError for invalid parameters (before any
+    computation); a lost gait is a status, not an exception.
+    """
+    pre = get_preset(preset)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        params = pre.params.replace(**(changes or {}))
+    options = options or Options()
+
+    def make(p):
+        return Walker(p, options)
+
+    x0 = np.asarray(pre.state if guess is None else guess, dtype=float)
+    cont = None
+    if params != pre.params:
+        cont = continue_gait(make, pre.params, x0, params, progress=progress)
+        if not cont.success:
+            fp = cont.fixed_point
+            return GaitSolution(params, fp, cont)
+        if jacobian == "exact":
+            return GaitSolution(params, cont.fixed_point, cont)
+        x0 = cont.fixed_point.state
+    fp = find_fixed_point(make(params), x0, jacobian=jacobian, fd_step=fd_step)
+    return GaitSolution(params, fp, cont)
+
+
+def gait_to_dict(sol: GaitSolution) -> dict:
+    """JSON-ready summary (the CLI's ``fixed-point --json`` object)."""
+    fp = sol.fixed_point
+    reached = sol.status != "not_reached"
+    ev = fp.eigenvalues if (fp is not None and reached and fp.eigenvalues is not None) else None
+
+    def num(v):
+        v = float(v)
+        return v if np.isfinite(v) else None
+
+    return {
+        "params": sol.params.as_dict(),
+        "state": [num(v) for v in fp.state] if (fp is not None and reached) else None,
+        "period": num(fp.period) if reached else None,
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in ev] if ev is not None else None,
+        "max_abs_eigenvalue": num(fp.max_abs_eigenvalue) if ev is not None else None,
+        "stable": bool(fp.stable) if reached else False,
+        "min_clearance": num(fp.min_clearance) if reached else None,
+        "min_normal_force": num(fp.min_normal_force) if reached else None,
+        "residual": num(fp.residual) if reached else None,
+        "iterations": fp.iterations if fp is not None else 0,
+        "jacobian_method": fp.jacobian_method if fp is not None else None,
+        "continuation_steps": sol.continuation.steps if sol.continuation else 0,
+        "status": sol.status,
+        "reason": sol.reason,
+    }

@@ -1,0 +1,402 @@
+"""Compiled Dormand-Prince 8(5,3) integrator of one stance phase, with heelstrike location.
+
+The method's coefficients are scipy's DOP853 tables (``scipy.integrate._ivp.
+dop853_coefficients``, Hairer, Norsett & Wanner, *Solving ODEs I*, II.10); the
+error norm, step-size control and 7th-order dense output follow the same
+method, written here as numba code so that one stance phase costs no Python
+overhead.
+
+``stance`` integrates from t = 0 until the swing foot's downward crossing of
+h_sw = 0 and reports a status code (``STATUS_*``) rather than raising.  The
+event is first bracketed by sign change over an accepted step, then located on
+the dense output, then polished: the state at the event is recomputed by a
+fresh Runge-Kutta step from the step's start (error no larger than an accepted
+step) and the event time corrected by Newton on h_sw until |h_sw| <= 1e-14.
+
+mode 0 integrates the state x (8,); mode 1 the state plus its variational
+matrix Phi (8 x 8), so that the flow's Jacobian is integrated under the same
+error control as the state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _dc
+
+from .dynamics import (N_STATE, foot_height, foot_height_rate, hip_height, jit,
+                       normal_force, rhs, rhs_variational)
+
+N_STAGES = _dc.N_STAGES                       # 12
+N_EXT = _dc.N_STAGES_EXTENDED                 # 16 (3 extra for dense output)
+A = np.ascontiguousarray(_dc.A, dtype=np.float64)
+B = np.ascontiguousarray(_dc.B, dtype=np.float64)
+C = np.ascontiguousarray(_dc.C, dtype=np.float64)
+E3 = np.ascontiguousarray(_dc.E3, dtype=np.float64)
+E5 = np.ascontiguousarray(_dc.E5, dtype=np.float64)
+D = np.ascontiguousarray(_dc.D, dtype=np.float64)
+N_DENSE = _dc.INTERPOLATOR_POWER              # 7
+
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+ERR_EXP = -1.0 / 8.0
+
+# Status codes of ``stance`` (and of the step map, which adds its own).
+STATUS_OK = 0
+STATUS_INVALID = 1
+STATUS_MAX_TIME = 2
+STATUS_FELL = 3
+STATUS_LIFTOFF = 4
+STATUS_SCUFF = 5
+STATUS_NO_SEPARATION = 6
+STATUS_STEP_TOO_SMALL = 7
+STATUS_NONFINITE = 8
+STATUS_MAX_STEPS = 9
+STATUS_TENSILE_IMPULSE = 10
+
+#: Indices into the ``info`` array filled by ``stance``.
+INFO_T, INFO_MIN_CLEAR, INFO_MIN_N, INFO_NFEV, INFO_NSTEPS, INFO_NREJ, INFO_T_FAIL, \
+    INFO_MAX_H = range(8)
+N_INFO = 8
+
+
+@jit
+def _f(mode, y, p, out):
+    if mode == 0:
+        rhs(y, p, out)
+    else:
+        rhs_variational(y, p, out)
+
+
+@jit
+def _rk_step(mode, y, f, h, p, K, y_new, f_new):
+    """One DOP853 step of size h from (y, f); stages into K[0:13]. Returns error norm
+    (unscaled combination, scaled later)."""
+    n = y.shape[0]
+    for i in range(n):
+        K[0, i] = f[i]
+    tmp = np.empty(n)
+    for s in range(1, N_STAGES):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += A[s, j] * K[j, i]
+            tmp[i] = y[i] + h * acc
+        _f(mode, tmp, p, K[s])
+    for i in range(n):
+        acc = 0.0
+        for j in range(N_STAGES):
+            acc += B[j] * K[j, i]
+        y_new[i] = y[i] + h * acc
+    _f(mode, y_new, p, f_new)
+    for i in range(n):
+        K[N_STAGES, i] = f_new[i]
+
+
+@jit
+def _error_norm(y, y_new, K, h, rtol, atol):
+    n = y.shape[0]
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        sc = atol + rtol * max(abs(y[i]), abs(y_new[i]))
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(N_STAGES + 1):
+            a5 += E5[j] * K[j, i]
+            a3 += E3[j] * K[j, i]
+        a5 /= sc
+        a3 /= sc
+        e5 += a5 * a5
+        e3 += a3 * a3
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
+
+
+@jit
+def _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd):
+    """Dense-output coefficients Fd (7, n) for the accepted step y -> y_new."""
+    n = y.shape[0]
+    tmp = np.empty(n)
+    for s in range(N_STAGES + 1, N_EXT):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += A[s, j] * K[j, i]
+            tmp[i] = y[i] + h * acc
+        _f(mode, tmp, p, K[s])
+    for i in range(n):
+        dy = y_new[i] - y[i]
+        Fd[0, i] = dy
+        Fd[1, i] = h * f[i] - dy
+        Fd[2, i] = 2.0 * dy - h * (f_new[i] + f[i])
+        for r in range(4):
+            acc = 0.0
+            for j in range(N_EXT):
+                acc += D[r, j] * K[j, i]
+            Fd[3 + r, i] = h * acc
+
+
+@jit
+def _dense_eval(Fd, y, s, out, m):
+    """Dense output at fraction s in [0, 1] of the step, first m components."""
+    for i in range(m):
+        acc = 0.0
+        for r in range(N_DENSE - 1, -1, -1):
+            acc += Fd[r, i]
+            if (N_DENSE - 1 - r) % 2 == 0:
+                acc *= s
+            else:
+                acc *= 1.0 - s
+        out[i] = y[i] + acc
+
+
+@jit
+def _dense_h(Fd, y, s, p, which):
+    x = np.empty(N_STATE)
+    _dense_eval(Fd, y, s, x, N_STATE)
+    if which == 0:
+        return foot_height(x, p)
+    return foot_height_rate(x, p)
+
+
+@jit
+def _root_on_dense(Fd, y, p, which, s_lo, s_hi, g_lo, g_hi):
+    """Root in [s_lo, s_hi] of h_sw (which=0) or dh_sw/dt (which=1) on the dense
+    output, by the Illinois variant of regula falsi (bracketing, superlinear)."""
+    side = 0
+    s = s_lo
+    for _ in range(100):
+        s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo)
+        if not (s_lo < s < s_hi):
+            s = 0.5 * (s_lo + s_hi)
+        g = _dense_h(Fd, y, s, p, which)
+        if g == 0.0 or (s_hi - s_lo) < 1e-15:
+            return s
+        if (g > 0) == (g_hi > 0):
+            s_hi = s
+            g_hi = g
+            if side == 1:
+                g_lo *= 0.5
+            side = 1
+        else:
+            s_lo = s
+            g_lo = g
+            if side == -1:
+                g_hi *= 0.5
+            side = -1
+        if abs(s_hi - s_lo) < 4e-16:
+            break
+    return s
+
+
+@jit
+def _initial_step(mode, y, f, p, rtol, atol):
+    """Hairer's starting step-size heuristic (as in scipy's select_initial_step)."""
+    n = y.shape[0]
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(n):
+        sc = atol + abs(y[i]) * rtol
+        d0 += (y[i] / sc) ** 2
+        d1 += (f[i] / sc) ** 2
+    d0 = np.sqrt(d0 / n)
+    d1 = np.sqrt(d1 / n)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    y1 = np.empty(n)
+    f1 = np.empty(n)
+    for i in range(n):
+        y1[i] = y[i] + h0 * f[i]
+    _f(mode, y1, p, f1)
+    d2 = 0.0
+    for i in range(n):
+        sc = atol + abs(y[i]) * rtol
+        d2 += ((f1[i] - f[i]) / sc) ** 2
+    d2 = np.sqrt(d2 / n) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100 * h0, h1)
+
+
+@jit
+def _all_finite(y):
+    for i in range(y.shape[0]):
+        if not np.isfinite(y[i]):
+            return False
+    return True
+
+
+@jit
+def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
+           y_event, f_event, info, rec_t, rec_y):
+    """Integrate one stance phase from y0 until heelstrike.
+
+    Parameters
+    ----------
+    y0 : (n,) float64, n = 8 (mode 0) or 72 (mode 1: x then Phi row-major, Phi0 = I
+        for the flow's Jacobian).  The swing foot should start on the ground,
+        moving up (checked by the caller).
+    p : (13,) parameters.  rtol, atol : tolerances on every component.
+    t_max : time limit (non-dimensional).  max_steps : accepted + rejected steps limit.
+    hip_min : the walker has fallen when the stance hip is lower than this.
+    h_max : largest step size (inf for none; smaller gives denser recordings).
+    y_event, f_event : (n,) outputs, state and its derivative at the end (the event,
+        or the last state reached on failure).
+    info : (N_INFO,) output: INFO_* entries.
+    rec_t, rec_y : (m,), (m, 8) recording buffers of accepted states (m may be 0).
+
+    Returns (status, n_recorded).
+    """
+    n = y0.shape[0]
+    y = y0.copy()
+    f = np.empty(n)
+    _f(mode, y, p, f)
+    K = np.empty((N_EXT, n))
+    y_new = np.empty(n)
+    f_new = np.empty(n)
+    Fd = np.empty((N_DENSE, n))
+    xs = np.empty(N_STATE)
+    nfev = 1
+    t = 0.0
+    for i in range(N_INFO):
+        info[i] = 0.0
+    n_rec = 0
+    m_rec = rec_t.shape[0]
+    if m_rec > 0:
+        rec_t[0] = 0.0
+        for i in range(N_STATE):
+            rec_y[0, i] = y[i]
+        n_rec = 1
+
+    g_prev = foot_height(y, p)
+    gd_prev = foot_height_rate(y, p)
+    min_n = normal_force(y, f, p)
+    min_clear = np.inf       # smallest interior local minimum of h_sw
+    max_h = g_prev           # largest h_sw seen (used when there is no interior minimum)
+    status = STATUS_MAX_TIME
+    if not (min_n > 0.0):
+        status = STATUS_LIFTOFF
+    h = _initial_step(mode, y, f, p, rtol, atol)
+    nfev += 1
+    h = min(h, h_max)
+    nsteps = 0
+    nrej = 0
+    rejected = False
+    t_fail = 0.0
+    while status == STATUS_MAX_TIME:
+        if t >= t_max:
+            break
+        if nsteps + nrej >= max_steps:
+            status = STATUS_MAX_STEPS
+            break
+        if h < 1e-12 * max(1.0, abs(t)):
+            status = STATUS_STEP_TOO_SMALL
+            break
+        h = min(h, t_max - t, h_max)
+        _rk_step(mode, y, f, h, p, K, y_new, f_new)
+        nfev += N_STAGES
+        err = _error_norm(y, y_new, K, h, rtol, atol)
+        if not np.isfinite(err):
+            # Non-finite trial: shrink hard, the state itself is still finite.
+            h *= MIN_FACTOR
+            nrej += 1
+            rejected = True
+            continue
+        if err > 1.0:
+            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXP)
+            nrej += 1
+            rejected = True
+            continue
+        # accepted
+        fac = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXP)
+        if rejected:
+            fac = min(1.0, fac)
+        rejected = False
+        nsteps += 1
+        if not _all_finite(y_new):
+            status = STATUS_NONFINITE
+            t_fail = t + h
+            break
+        g_new = foot_height(y_new, p)
+        gd_new = foot_height_rate(y_new, p)
+        # Interior extrema of h_sw within this step (dense output only when needed).
+        need_dense = (g_prev > 0.0 and g_new <= 0.0) or (gd_prev < 0.0 <= gd_new) \
+            or (gd_prev > 0.0 >= gd_new)
+        if need_dense:
+            _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd)
+            nfev += N_EXT - N_STAGES - 1
+        s_event = 2.0
+        if g_prev > 0.0 and g_new <= 0.0:
+            s_event = _root_on_dense(Fd, y, p, 0, 0.0, 1.0, g_prev, g_new)
+        if gd_prev < 0.0 <= gd_new:
+            s_m = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
+            if s_m < s_event:
+                min_clear = min(min_clear, _dense_h(Fd, y, s_m, p, 0))
+        if gd_prev > 0.0 >= gd_new:
+            s_m = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
+            if s_m < s_event:
+                max_h = max(max_h, _dense_h(Fd, y, s_m, p, 0))
+        if s_event <= 1.0:
+            # Polish: recompute the state at the event by a fresh step from y, and
+            # correct the event time by Newton on h_sw.
+            dt = s_event * h
+            for _it in range(4):
+                _rk_step(mode, y, f, dt, p, K, y_event, f_event)
+                nfev += N_STAGES
+                ge = foot_height(y_event, p)
+                gde = foot_height_rate(y_event, p)
+                if abs(ge) <= 1e-14 or gde == 0.0:
+                    break
+                dt -= ge / gde
+            t = t + dt
+            mn = normal_force(y_event, f_event, p)
+            min_n = min(min_n, mn)
+            status = STATUS_OK
+            break
+        t += h
+        for i in range(n):
+            y[i] = y_new[i]
+            f[i] = f_new[i]
+        if n_rec < m_rec:
+            rec_t[n_rec] = t
+            for i in range(N_STATE):
+                rec_y[n_rec, i] = y[i]
+            n_rec += 1
+        mn = normal_force(y, f, p)
+        if mn < min_n:
+            min_n = mn
+        max_h = max(max_h, g_new)
+        g_prev = g_new
+        gd_prev = gd_new
+        if not (mn > 0.0):
+            status = STATUS_LIFTOFF
+            t_fail = t
+            break
+        for i in range(N_STATE):
+            xs[i] = y[i]
+        if hip_height(xs, p) < hip_min or abs(y[1]) >= 0.5 * np.pi:
+            status = STATUS_FELL
+            t_fail = t
+            break
+        h *= fac
+    if status != STATUS_OK:
+        for i in range(n):
+            y_event[i] = y[i]
+            f_event[i] = f[i]
+    if status == STATUS_OK and n_rec < m_rec:
+        rec_t[n_rec] = t
+        for i in range(N_STATE):
+            rec_y[n_rec, i] = y_event[i]
+        n_rec += 1
+    info[INFO_T] = t
+    info[INFO_MIN_CLEAR] = min_clear if min_clear < np.inf else max_h
+    info[INFO_MIN_N] = min_n
+    info[INFO_NFEV] = nfev
+    info[INFO_NSTEPS] = nsteps
+    info[INFO_NREJ] = nrej
+    info[INFO_T_FAIL] = t_fail
+    info[INFO_MAX_H] = max_h
+    return status, n_rec

@@ -1,0 +1,448 @@
+"""The step-to-step map P of the walker: stance phase + heelstrike + leg swap/mirror.
+
+P takes the state just after a heelstrike (swing foot on the ground, moving
+up) to the state just after the next heelstrike, relabelled and mirrored so
+that the stance leg is again the left leg (MODEL.md).  State order:
+[phi, psi, theta_st, theta_sw, dphi, dpsi, dtheta_st, dtheta_sw].
+
+Failures are statuses, never exceptions: see ``STATUS_NAMES``.  The compiled
+kernels (``_step_core``, ``_step_jac_core``, ``step_batch``, ``iterate_batch``)
+take plain arrays; :class:`Walker` wraps them with parameters and options.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numba as nb
+import numpy as np
+
+from . import integrator as I
+from .dynamics import (N_STATE, N_VAR, foot_height, foot_height_gradient, foot_height_rate,
+                       jit, normal_force, rhs)
+from .impact import impact_jacobian, impact_map, normal_impulse
+from .parameters import Parameters
+
+STATUS_NAMES = {
+    I.STATUS_OK: "ok",
+    I.STATUS_INVALID: "invalid_state",
+    I.STATUS_MAX_TIME: "no_heelstrike",
+    I.STATUS_FELL: "fell",
+    I.STATUS_LIFTOFF: "stance_liftoff",
+    I.STATUS_SCUFF: "scuff",
+    I.STATUS_NO_SEPARATION: "no_separation",
+    I.STATUS_STEP_TOO_SMALL: "integration_failed",
+    I.STATUS_NONFINITE: "nonfinite",
+    I.STATUS_MAX_STEPS: "max_steps",
+    I.STATUS_TENSILE_IMPULSE: "tensile_impulse",
+}
+
+# Extra info slots written by the step kernels after the stance phase's.
+INFO_H0 = I.N_INFO          # h_sw at the start
+INFO_HD0 = I.N_INFO + 1     # dh_sw/dt at the start
+INFO_N0 = I.N_INFO + 2      # normal force at the start
+INFO_TH_SW = I.N_INFO + 3   # theta_sw at the event
+INFO_HD_POST = I.N_INFO + 4  # new swing foot's dh/dt after the impact
+INFO_IMPULSE = I.N_INFO + 5  # normal impulse at heelstrike
+INFO_HIP = I.N_INFO + 6     # stance hip height at the end
+N_STEP_INFO = I.N_INFO + 7
+
+
+@dataclass(frozen=True)
+class Options:
+    """Integration and failure-detection options of the step map.
+
+    rtol, atol : DOP853 tolerances (every state component, and the variational
+        matrix when the Jacobian is integrated).
+    t_max : no heelstrike within this time -> ``no_heelstrike``.
+    max_steps : integrator step limit -> ``max_steps``.
+    hip_min : stance hip below this height -> ``fell``.
+    ground_tol : initial swing-foot height below -ground_tol -> ``invalid_state``.
+    """
+
+    rtol: float = 1e-12
+    atol: float = 1e-12
+    t_max: float = 5.0
+    max_steps: int = 20000
+    hip_min: float = 0.5
+    ground_tol: float = 1e-6
+
+    def __post_init__(self) -> None:
+        for name in ("rtol", "atol", "t_max", "hip_min"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"option {name}: must be a positive finite number, got {v!r}")
+        if not (isinstance(self.max_steps, int) and self.max_steps > 0):
+            raise ValueError(f"option max_steps: must be a positive integer, got {self.max_steps!r}")
+        if not (self.ground_tol >= 0):
+            raise ValueError(f"option ground_tol: must be >= 0, got {self.ground_tol!r}")
+
+
+@jit
+def _pre_check(x0, p, ground_tol, info):
+    """Initial-state checks; returns a status (OK when the step may start)."""
+    for i in range(N_STATE):
+        if not np.isfinite(x0[i]):
+            return I.STATUS_INVALID
+    h0 = foot_height(x0, p)
+    hd0 = foot_height_rate(x0, p)
+    f = np.empty(N_STATE)
+    rhs(x0, p, f)
+    n0 = normal_force(x0, f, p)
+    info[INFO_H0] = h0
+    info[INFO_HD0] = hd0
+    info[INFO_N0] = n0
+    if not (abs(x0[1]) < 0.5 * np.pi):
+        return I.STATUS_INVALID
+    if h0 < -ground_tol or not (hd0 > 0.0):
+        return I.STATUS_INVALID
+    for i in range(N_STATE):
+        if not np.isfinite(f[i]):
+            return I.STATUS_INVALID
+    if not (n0 > 0.0):
+        return I.STATUS_LIFTOFF
+    return I.STATUS_OK
+
+
+@jit
+def _post_impact(y_event, p, x_out, info):
+    """Impact + checks after a located heelstrike; returns a status."""
+    x_pre = y_event[0:N_STATE]
+    info[INFO_TH_SW] = x_pre[3]
+    if x_pre[3] >= np.pi:
+        # Swing foot reaches the ground while not ahead of the stance leg.
+        return I.STATUS_SCUFF
+    impact_map(x_pre, p, x_out)
+    for i in range(N_STATE):
+        if not np.isfinite(x_out[i]):
+            return I.STATUS_NONFINITE
+    hd = foot_height_rate(x_out, p)
+    imp = normal_impulse(x_pre, x_out, p)
+    info[INFO_HD_POST] = hd
+    info[INFO_IMPULSE] = imp
+    if not (imp >= 0.0):
+        return I.STATUS_TENSILE_IMPULSE
+    if not (hd > 0.0):
+        return I.STATUS_NO_SEPARATION
+    return I.STATUS_OK
+
+
+@jit
+def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, info,
+               rec_t, rec_y):
+    for i in range(N_STEP_INFO):
+        info[i] = np.nan
+    for i in range(N_STATE):
+        x_out[i] = np.nan
+    st = _pre_check(x0, p, ground_tol, info)
+    if st != I.STATUS_OK:
+        return st, 0
+    y_ev = np.empty(N_STATE)
+    f_ev = np.empty(N_STATE)
+    st, nrec = I.stance(x0.copy(), p, 0, rtol, atol, t_max, max_steps, hip_min, np.inf,
+                        y_ev, f_ev, info, rec_t, rec_y)
+    info[INFO_HIP] = np.cos(y_ev[1]) * (p[2] + (1.0 - p[2]) * np.cos(y_ev[2]))
+    if st != I.STATUS_OK:
+        for i in range(N_STATE):
+            x_out[i] = y_ev[i]
+        return st, nrec
+    return _post_impact(y_ev, p, x_out, info), nrec
+
+
+@jit
+def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
+                   info, mode=1):
+    """Step map and its exact Jacobian J (8, 8): variational flow, saltation, impact.
+
+    ``mode`` must be 1; it is an argument, not a constant, because with a
+    compile-time constant LLVM specializes the integrator into code 3x slower
+    (measured: 3.5 ms vs 1.2 ms per stance phase, numba 0.68).
+    """
+    for i in range(N_STEP_INFO):
+        info[i] = np.nan
+    for i in range(N_STATE):
+        x_out[i] = np.nan
+        for j in range(N_STATE):
+            J[i, j] = np.nan
+    st = _pre_check(x0, p, ground_tol, info)
+    if st != I.STATUS_OK:
+        return st
+    y0 = np.zeros(N_VAR)
+    for i in range(N_STATE):
+        y0[i] = x0[i]
+        y0[N_STATE + N_STATE * i + i] = 1.0
+    y_ev = np.empty(N_VAR)
+    f_ev = np.empty(N_VAR)
+    rec_t = np.empty(0)
+    rec_y = np.empty((0, N_STATE))
+    st, _n = I.stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
+                      y_ev, f_ev, info, rec_t, rec_y)
+    info[INFO_HIP] = np.cos(y_ev[1]) * (p[2] + (1.0 - p[2]) * np.cos(y_ev[2]))
+    if st != I.STATUS_OK:
+        for i in range(N_STATE):
+            x_out[i] = y_ev[i]
+        return st
+    st = _post_impact(y_ev[0:N_STATE], p, x_out, info)
+    if st != I.STATUS_OK:
+        return st
+    # Saltation: the event time moves with the initial state,
+    # dt*/dx0 = -(grad g . Phi) / (grad g . f), so dx(t*)/dx0 = (I - f grad g^T / (grad g . f)) Phi.
+    Phi = np.empty((N_STATE, N_STATE))
+    for i in range(N_STATE):
+        for j in range(N_STATE):
+            Phi[i, j] = y_ev[N_STATE + N_STATE * i + j]
+    grad = np.empty(N_STATE)
+    x_ev = y_ev[0:N_STATE].copy()
+    foot_height_gradient(x_ev, p, grad)
+    f = f_ev[0:N_STATE]
+    gf = 0.0
+    for i in range(N_STATE):
+        gf += grad[i] * f[i]
+    gPhi = np.zeros(N_STATE)
+    for j in range(N_STATE):
+        for i in range(N_STATE):
+            gPhi[j] += grad[i] * Phi[i, j]
+    Xt = np.empty((N_STATE, N_STATE))
+    for i in range(N_STATE):
+        for j in range(N_STATE):
+            Xt[i, j] = Phi[i, j] - f[i] * gPhi[j] / gf
+    DI = np.empty((N_STATE, N_STATE))
+    impact_jacobian(x_ev, p, DI)
+    for i in range(N_STATE):
+        for j in range(N_STATE):
+            acc = 0.0
+            for k in range(N_STATE):
+                acc += DI[i, k] * Xt[k, j]
+            J[i, j] = acc
+    return I.STATUS_OK
+
+
+@nb.njit(cache=True, parallel=True)
+def step_batch(X, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, X_out, status, info):
+    """Step maps of many initial states X (m, 8) in parallel (numba threads)."""
+    m = X.shape[0]
+    for k in nb.prange(m):
+        rt = np.empty(0)
+        ry = np.empty((0, N_STATE))
+        st, _n = _step_core(X[k], p, rtol, atol, t_max, max_steps, hip_min, ground_tol,
+                            X_out[k], info[k], rt, ry)
+        status[k] = st
+
+
+@nb.njit(cache=True, parallel=True)
+def iterate_batch(X, p, n_steps, x_star, conv_tol, rtol, atol, t_max, max_steps, hip_min,
+                  ground_tol, status, steps_taken, final_dist, X_final):
+    """Iterate the step map up to n_steps times from each row of X (m, 8).
+
+    Stops a row early when its distance (max norm) to x_star is below conv_tol
+    (status OK, steps_taken = steps to converge) or when a step fails (its
+    status).  Rows still walking after n_steps get status -1.
+    """
+    m = X.shape[0]
+    for k in nb.prange(m):
+        x = X[k].copy()
+        xn = np.empty(N_STATE)
+        inf = np.empty(N_STEP_INFO)
+        rt = np.empty(0)
+        ry = np.empty((0, N_STATE))
+        st_final = -1
+        taken = 0
+        d = np.inf
+        for s in range(n_steps):
+            st, _n = _step_core(x, p, rtol, atol, t_max, max_steps, hip_min,
+                                ground_tol if s == 0 else np.inf, xn, inf, rt, ry)
+            if st != I.STATUS_OK:
+                st_final = st
+                taken = s
+                break
+            for i in range(N_STATE):
+                x[i] = xn[i]
+            taken = s + 1
+            d = 0.0
+            for i in range(N_STATE):
+                d = max(d, abs(x[i] - x_star[i]))
+            if d < conv_tol:
+                st_final = I.STATUS_OK
+                break
+        status[k] = st_final
+        steps_taken[k] = taken
+        final_dist[k] = d
+        for i in range(N_STATE):
+            X_final[k, i] = x[i]
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """Outcome of one step map.
+
+    state : (8,) post-heelstrike state, relabelled and mirrored (NaN on failure
+        before the impact).  period : stance duration (time of heelstrike).
+    min_clearance : lowest interior local minimum of the swing-foot height over
+        the open step; if the height has no interior minimum (one hump), its
+        maximum.  min_normal_force : least normal force on the stance foot,
+        sampled at every integrator step and at heelstrike.
+    status : a ``STATUS_NAMES`` value ("ok" on success); reason : why, in words.
+    jacobian : (8, 8) dP/dx, when requested.
+    """
+
+    state: np.ndarray
+    period: float
+    min_clearance: float
+    min_normal_force: float
+    status: str
+    reason: str
+    nfev: int
+    nsteps: int
+    jacobian: np.ndarray | None = None
+    details: dict = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status == "ok"
+
+
+def _reason(status: int, info: np.ndarray, opts: Options) -> str:
+    t = info[I.INFO_T]
+    tf = info[I.INFO_T_FAIL]
+    if status == I.STATUS_OK:
+        return f"heelstrike at t={t:.6g}"
+    if status == I.STATUS_INVALID:
+        h0, hd0 = info[INFO_H0], info[INFO_HD0]
+        if not np.isfinite(h0):
+            return "initial state is not finite (or its dynamics are not)"
+        if h0 < -opts.ground_tol:
+            return f"swing foot starts below the ground (h_sw={h0:.3g} < -{opts.ground_tol:g})"
+        if not hd0 > 0:
+            return f"swing foot does not start moving up (dh_sw/dt={hd0:.3g} <= 0)"
+        return "initial state invalid (bank |psi| >= pi/2 or non-finite dynamics)"
+    if status == I.STATUS_MAX_TIME:
+        return f"no heelstrike within t_max={opts.t_max:g}"
+    if status == I.STATUS_FELL:
+        return (f"walker fell: stance hip height {info[INFO_HIP]:.3g} below {opts.hip_min:g} "
+                f"(or |psi| >= pi/2) at t={tf:.4g}")
+    if status == I.STATUS_LIFTOFF:
+        if np.isfinite(info[INFO_N0]) and not info[INFO_N0] > 0 and not np.isfinite(t):
+            return f"stance foot would lift off at the start (normal force {info[INFO_N0]:.3g})"
+        return (f"stance foot would lift off: normal force {info[I.INFO_MIN_N]:.3g} <= 0"
+                f" at t={tf:.4g}")
+    if status == I.STATUS_SCUFF:
+        return (f"swing foot touches the ground mid-swing at t={t:.4g} "
+                f"(theta_sw={info[INFO_TH_SW]:.4f} >= pi: not ahead of the stance leg)")
+    if status == I.STATUS_NO_SEPARATION:
+        return (f"old stance foot would not leave the ground after the impact "
+                f"(its dh/dt={info[INFO_HD_POST]:.3g} <= 0)")
+    if status == I.STATUS_TENSILE_IMPULSE:
+        return f"heelstrike impulse would pull the foot down (normal impulse {info[INFO_IMPULSE]:.3g})"
+    if status == I.STATUS_STEP_TOO_SMALL:
+        return f"integrator error control failed: step size underflow at t={t:.4g}"
+    if status == I.STATUS_NONFINITE:
+        return f"state became non-finite at t={tf:.4g}"
+    if status == I.STATUS_MAX_STEPS:
+        return f"integrator step limit {opts.max_steps} reached at t={t:.4g}"
+    return f"status {status}"
+
+
+def _make_result(status, x_out, info, opts, J=None) -> StepResult:
+    st = int(status)
+    return StepResult(
+        state=x_out.copy(),
+        period=float(info[I.INFO_T]),
+        min_clearance=float(info[I.INFO_MIN_CLEAR]),
+        min_normal_force=float(info[I.INFO_MIN_N]),
+        status=STATUS_NAMES.get(st, f"status_{st}"),
+        reason=_reason(st, info, opts),
+        nfev=int(info[I.INFO_NFEV]) if np.isfinite(info[I.INFO_NFEV]) else 0,
+        nsteps=int(info[I.INFO_NSTEPS]) if np.isfinite(info[I.INFO_NSTEPS]) else 0,
+        jacobian=J,
+        details={"h0": float(info[INFO_H0]), "hdot0": float(info[INFO_HD0]),
+                 "normal_impulse": float(info[INFO_IMPULSE]),
+                 "max_height": float(info[I.INFO_MAX_H])},
+    )
+
+
+def _as_state(x) -> np.ndarray:
+    x = np.asarray(x, dtype=np.float64)
+    if x.shape != (N_STATE,):
+        raise ValueError(f"state must have 8 components, got shape {x.shape}")
+    return np.ascontiguousarray(x)
+
+
+class Walker:
+    """The 3D walker of MODEL.md with given parameters: the step-map interface.
+
+    Every solver (fixed point, continuation, basins) uses only ``step``,
+    ``step_jacobian``, ``step_many`` and ``params``/``options``.
+    """
+
+    def __init__(self, params: Parameters, options: Options | None = None):
+        self.params = params
+        self.options = options or Options()
+        self._p = params.as_array()
+
+    def _args(self, ground_tol=None):
+        o = self.options
+        return (self._p, o.rtol, o.atol, o.t_max, o.max_steps, o.hip_min,
+                o.ground_tol if ground_tol is None else ground_tol)
+
+    def step(self, x, *, ground_tol: float | None = None, record: int = 0) -> StepResult:
+        """One step map from post-heelstrike state x (8,).  ``record`` > 0 keeps up to
+        that many accepted integrator states in ``details['t']``, ``details['x']``."""
+        x = _as_state(x)
+        x_out = np.empty(N_STATE)
+        info = np.empty(N_STEP_INFO)
+        rt = np.empty(record)
+        ry = np.empty((record, N_STATE))
+        st, nrec = _step_core(x, *self._args(ground_tol), x_out, info, rt, ry)
+        res = _make_result(st, x_out, info, self.options)
+        if record:
+            res.details["t"] = rt[:nrec].copy()
+            res.details["x"] = ry[:nrec].copy()
+        return res
+
+    def step_jacobian(self, x, *, ground_tol: float | None = None) -> StepResult:
+        """Step map and its exact Jacobian (variational equations + saltation + impact)."""
+        x = _as_state(x)
+        x_out = np.empty(N_STATE)
+        J = np.empty((N_STATE, N_STATE))
+        info = np.empty(N_STEP_INFO)
+        st = _step_jac_core(x, *self._args(ground_tol), x_out, J, info, 1)
+        return _make_result(st, x_out, info, self.options, J if st == I.STATUS_OK else None)
+
+    def step_many(self, X, *, threads: int | None = None, ground_tol: float | None = None):
+        """Step maps of the rows of X (m, 8) in parallel; returns (X_out, status names, info)."""
+        X = np.ascontiguousarray(np.asarray(X, dtype=np.float64))
+        if X.ndim != 2 or X.shape[1] != N_STATE:
+            raise ValueError(f"states must have shape (m, 8), got {X.shape}")
+        m = X.shape[0]
+        X_out = np.empty((m, N_STATE))
+        status = np.empty(m, dtype=np.int64)
+        info = np.empty((m, N_STEP_INFO))
+        with thread_count(threads):
+            step_batch(X, *self._args(ground_tol), X_out, status, info)
+        return X_out, [STATUS_NAMES[int(s)] for s in status], info
+
+
+class thread_count:
+    """Context manager: numba's thread count for parallel kernels (None: unchanged)."""
+
+    def __init__(self, threads: int | None):
+        self.threads = threads
+        self._old = None
+
+    def __enter__(self):
+        if self.threads is not None:
+            n = max(1, min(int(self.threads), nb.config.NUMBA_NUM_THREADS))
+            self._old = nb.get_num_threads()
+            nb.set_num_threads(n)
+        return self
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            nb.set_num_threads(self._old)
+        return False
+
+
+def default_threads() -> int:
+    return int(os.environ.get("PASSIVEWALK_THREADS", "1"))
