@@ -131,7 +131,9 @@ def cmd_reproduce(args) -> int:
 
 def cmd_bench(args) -> int:
     from .bench import run_bench
-    d = run_bench(repeats=args.repeats, progress=not args.json)
+    if args.repeats < 3:
+        raise UsageError(f"--repeats must be >= 3, got {args.repeats}")
+    d = run_bench(repeats=args.repeats, progress=not args.json, lambdify=args.lambdify)
     if args.json:
         print(json.dumps(d))
     return 0
@@ -165,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="time the compiled step map against the scipy baseline")
     p.add_argument("--repeats", type=int, default=30, help="baseline calls (compiled: 10x)")
+    p.add_argument("--lambdify", action="store_true",
+                   help="also time scipy + sympy.lambdify (no cse), the textbook baseline (slow)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)
     return ap

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import _generated as G
 
-jit = nb.njit(cache=True, nogil=True)
+jit = nb.njit(cache=True, nogil=True, error_model="numpy")
 
 eom = jit(G.eom)
 eom_derivatives = jit(G.eom_derivatives)
@@ -90,6 +90,48 @@ def rhs(x, p, out):
     for i in range(4):
         out[i] = u[i]
         out[4 + i] = ud[i]
+
+
+@jit
+def solve_spd4(M, F):
+    """Solve M z = F for symmetric positive definite M (4, 4) by LDL^T, unrolled in
+    scalars (no sqrt, no loops); returns z as a 4-tuple.  Reads M's lower triangle."""
+    d0 = M[0, 0]
+    l10 = M[1, 0] / d0
+    l20 = M[2, 0] / d0
+    l30 = M[3, 0] / d0
+    d1 = M[1, 1] - l10 * l10 * d0
+    l21 = (M[2, 1] - l20 * l10 * d0) / d1
+    l31 = (M[3, 1] - l30 * l10 * d0) / d1
+    d2 = M[2, 2] - l20 * l20 * d0 - l21 * l21 * d1
+    l32 = (M[3, 2] - l30 * l20 * d0 - l31 * l21 * d1) / d2
+    d3 = M[3, 3] - l30 * l30 * d0 - l31 * l31 * d1 - l32 * l32 * d2
+    y0 = F[0]
+    y1 = F[1] - l10 * y0
+    y2 = F[2] - l20 * y0 - l21 * y1
+    y3 = F[3] - l30 * y0 - l31 * y1 - l32 * y2
+    z3 = y3 / d3
+    z2 = y2 / d2 - l32 * z3
+    z1 = y1 / d1 - l21 * z2 - l31 * z3
+    z0 = y0 / d0 - l10 * z1 - l20 * z2 - l30 * z3
+    return z0, z1, z2, z3
+
+
+@jit
+def rhs_work(x, p, out, M, F):
+    """dx/dt into ``out`` (8,) with caller-provided work arrays M (4, 4), F (4,).
+
+    The integrator's hot path: no allocation, M (symmetric positive definite)
+    solved by ``solve_spd4``.  float64 only.
+    """
+    eom(x[0:4], x[4:8], p, M, F)
+    z0, z1, z2, z3 = solve_spd4(M, F)
+    for i in range(4):
+        out[i] = x[4 + i]
+    out[4] = z0
+    out[5] = z1
+    out[6] = z2
+    out[7] = z3
 
 
 @jit

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from .dynamics import (N_STATE, foot_height, foot_height_rate, hip_height, jit,
-                       normal_force, rhs, rhs_variational)
+                       normal_force, rhs_variational, rhs_work)
 
 N_STAGES = _dc.N_STAGES                       # 12
 N_EXT = _dc.N_STAGES_EXTENDED                 # 16 (3 extra for dense output)
@@ -61,34 +61,34 @@ N_INFO = 8
 
 
 @jit
-def _f(mode, y, p, out):
+def _f(mode, y, p, out, W):
+    """Right-hand side of the integrated system; W: work array (20,) (M then F)."""
     if mode == 0:
-        rhs(y, p, out)
+        rhs_work(y, p, out, W[0:16].reshape((4, 4)), W[16:20])
     else:
         rhs_variational(y, p, out)
 
 
 @jit
-def _rk_step(mode, y, f, h, p, K, y_new, f_new):
+def _rk_step(mode, y, f, h, p, K, y_new, f_new, W, tmp):
     """One DOP853 step of size h from (y, f); stages into K[0:13]. Returns error norm
     (unscaled combination, scaled later)."""
     n = y.shape[0]
     for i in range(n):
         K[0, i] = f[i]
-    tmp = np.empty(n)
     for s in range(1, N_STAGES):
         for i in range(n):
             acc = 0.0
             for j in range(s):
                 acc += A[s, j] * K[j, i]
             tmp[i] = y[i] + h * acc
-        _f(mode, tmp, p, K[s])
+        _f(mode, tmp, p, K[s], W)
     for i in range(n):
         acc = 0.0
         for j in range(N_STAGES):
             acc += B[j] * K[j, i]
         y_new[i] = y[i] + h * acc
-    _f(mode, y_new, p, f_new)
+    _f(mode, y_new, p, f_new, W)
     for i in range(n):
         K[N_STAGES, i] = f_new[i]
 
@@ -115,17 +115,16 @@ def _error_norm(y, y_new, K, h, rtol, atol):
 
 
 @jit
-def _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd):
+def _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp):
     """Dense-output coefficients Fd (7, n) for the accepted step y -> y_new."""
     n = y.shape[0]
-    tmp = np.empty(n)
     for s in range(N_STAGES + 1, N_EXT):
         for i in range(n):
             acc = 0.0
             for j in range(s):
                 acc += A[s, j] * K[j, i]
             tmp[i] = y[i] + h * acc
-        _f(mode, tmp, p, K[s])
+        _f(mode, tmp, p, K[s], W)
     for i in range(n):
         dy = y_new[i] - y[i]
         Fd[0, i] = dy
@@ -192,7 +191,7 @@ def _root_on_dense(Fd, y, p, which, s_lo, s_hi, g_lo, g_hi):
 
 
 @jit
-def _initial_step(mode, y, f, p, rtol, atol):
+def _initial_step(mode, y, f, p, rtol, atol, W):
     """Hairer's starting step-size heuristic (as in scipy's select_initial_step)."""
     n = y.shape[0]
     d0 = 0.0
@@ -208,7 +207,7 @@ def _initial_step(mode, y, f, p, rtol, atol):
     f1 = np.empty(n)
     for i in range(n):
         y1[i] = y[i] + h0 * f[i]
-    _f(mode, y1, p, f1)
+    _f(mode, y1, p, f1, W)
     d2 = 0.0
     for i in range(n):
         sc = atol + abs(y[i]) * rtol
@@ -231,7 +230,7 @@ def _all_finite(y):
 
 @jit
 def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
-           y_event, f_event, info, rec_t, rec_y):
+           y_event, f_event, info, rec_t, rec_y, allow_scuff=False):
     """Integrate one stance phase from y0 until heelstrike.
 
     Parameters
@@ -247,13 +246,19 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         or the last state reached on failure).
     info : (N_INFO,) output: INFO_* entries.
     rec_t, rec_y : (m,), (m, 8) recording buffers of accepted states (m may be 0).
+    allow_scuff : if True, a downward crossing while the swing foot is not ahead of
+        the stance leg (theta_sw >= pi) is not an event: the foot passes through the
+        ground (min clearance < 0 then records how far) and the step goes on to the
+        real heelstrike.  Lets gait studies follow branches past a scuff.
 
     Returns (status, n_recorded).
     """
     n = y0.shape[0]
     y = y0.copy()
     f = np.empty(n)
-    _f(mode, y, p, f)
+    W = np.empty(20)
+    tmp = np.empty(n)
+    _f(mode, y, p, f, W)
     K = np.empty((N_EXT, n))
     y_new = np.empty(n)
     f_new = np.empty(n)
@@ -279,7 +284,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
     status = STATUS_MAX_TIME
     if not (min_n > 0.0):
         status = STATUS_LIFTOFF
-    h = _initial_step(mode, y, f, p, rtol, atol)
+    h = _initial_step(mode, y, f, p, rtol, atol, W)
     nfev += 1
     h = min(h, h_max)
     nsteps = 0
@@ -296,7 +301,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
             status = STATUS_STEP_TOO_SMALL
             break
         h = min(h, t_max - t, h_max)
-        _rk_step(mode, y, f, h, p, K, y_new, f_new)
+        _rk_step(mode, y, f, h, p, K, y_new, f_new, W, tmp)
         nfev += N_STAGES
         err = _error_norm(y, y_new, K, h, rtol, atol)
         if not np.isfinite(err):
@@ -326,11 +331,15 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         need_dense = (g_prev > 0.0 and g_new <= 0.0) or (gd_prev < 0.0 <= gd_new) \
             or (gd_prev > 0.0 >= gd_new)
         if need_dense:
-            _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd)
+            _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp)
             nfev += N_EXT - N_STAGES - 1
         s_event = 2.0
         if g_prev > 0.0 and g_new <= 0.0:
             s_event = _root_on_dense(Fd, y, p, 0, 0.0, 1.0, g_prev, g_new)
+            if allow_scuff:
+                _dense_eval(Fd, y, s_event, xs, N_STATE)
+                if xs[3] >= np.pi:
+                    s_event = 2.0
         if gd_prev < 0.0 <= gd_new:
             s_m = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
             if s_m < s_event:
@@ -344,7 +353,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
             # correct the event time by Newton on h_sw.
             dt = s_event * h
             for _it in range(4):
-                _rk_step(mode, y, f, dt, p, K, y_event, f_event)
+                _rk_step(mode, y, f, dt, p, K, y_event, f_event, W, tmp)
                 nfev += N_STAGES
                 ge = foot_height(y_event, p)
                 gde = foot_height_rate(y_event, p)

@@ -60,6 +60,9 @@ class Options:
     max_steps : integrator step limit -> ``max_steps``.
     hip_min : stance hip below this height -> ``fell``.
     ground_tol : initial swing-foot height below -ground_tol -> ``invalid_state``.
+    allow_scuff : let the swing foot pass through the ground mid-swing (while
+        theta_sw >= pi) instead of failing with ``scuff``; the gait is then found
+        with min_clearance < 0 and reported as not stable.  For parameter studies.
     """
 
     rtol: float = 1e-12
@@ -68,6 +71,7 @@ class Options:
     max_steps: int = 20000
     hip_min: float = 0.5
     ground_tol: float = 1e-6
+    allow_scuff: bool = False
 
     def __post_init__(self) -> None:
         for name in ("rtol", "atol", "t_max", "hip_min"):
@@ -131,7 +135,7 @@ def _post_impact(y_event, p, x_out, info):
 
 @jit
 def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, info,
-               rec_t, rec_y):
+               rec_t, rec_y, allow_scuff=False):
     for i in range(N_STEP_INFO):
         info[i] = np.nan
     for i in range(N_STATE):
@@ -142,7 +146,7 @@ def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, 
     y_ev = np.empty(N_STATE)
     f_ev = np.empty(N_STATE)
     st, nrec = I.stance(x0.copy(), p, 0, rtol, atol, t_max, max_steps, hip_min, np.inf,
-                        y_ev, f_ev, info, rec_t, rec_y)
+                        y_ev, f_ev, info, rec_t, rec_y, allow_scuff)
     info[INFO_HIP] = np.cos(y_ev[1]) * (p[2] + (1.0 - p[2]) * np.cos(y_ev[2]))
     if st != I.STATUS_OK:
         for i in range(N_STATE):
@@ -153,12 +157,13 @@ def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, 
 
 @jit
 def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
-                   info, mode=1):
+                   info, mode=1, saltation=True, allow_scuff=False):
     """Step map and its exact Jacobian J (8, 8): variational flow, saltation, impact.
 
     ``mode`` must be 1; it is an argument, not a constant, because with a
     compile-time constant LLVM specializes the integrator into code 3x slower
     (measured: 3.5 ms vs 1.2 ms per stance phase, numba 0.68).
+    ``saltation=False`` drops the event-time correction (wrong; for tests only).
     """
     for i in range(N_STEP_INFO):
         info[i] = np.nan
@@ -178,7 +183,7 @@ def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_o
     rec_t = np.empty(0)
     rec_y = np.empty((0, N_STATE))
     st, _n = I.stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
-                      y_ev, f_ev, info, rec_t, rec_y)
+                      y_ev, f_ev, info, rec_t, rec_y, allow_scuff)
     info[INFO_HIP] = np.cos(y_ev[1]) * (p[2] + (1.0 - p[2]) * np.cos(y_ev[2]))
     if st != I.STATUS_OK:
         for i in range(N_STATE):
@@ -207,7 +212,7 @@ def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_o
     Xt = np.empty((N_STATE, N_STATE))
     for i in range(N_STATE):
         for j in range(N_STATE):
-            Xt[i, j] = Phi[i, j] - f[i] * gPhi[j] / gf
+            Xt[i, j] = Phi[i, j] - (f[i] * gPhi[j] / gf if saltation else 0.0)
     DI = np.empty((N_STATE, N_STATE))
     impact_jacobian(x_ev, p, DI)
     for i in range(N_STATE):
@@ -220,20 +225,21 @@ def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_o
 
 
 @nb.njit(cache=True, parallel=True)
-def step_batch(X, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, X_out, status, info):
+def step_batch(X, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, X_out, status, info,
+               allow_scuff=False):
     """Step maps of many initial states X (m, 8) in parallel (numba threads)."""
     m = X.shape[0]
     for k in nb.prange(m):
         rt = np.empty(0)
         ry = np.empty((0, N_STATE))
         st, _n = _step_core(X[k], p, rtol, atol, t_max, max_steps, hip_min, ground_tol,
-                            X_out[k], info[k], rt, ry)
+                            X_out[k], info[k], rt, ry, allow_scuff)
         status[k] = st
 
 
 @nb.njit(cache=True, parallel=True)
 def iterate_batch(X, p, n_steps, x_star, conv_tol, rtol, atol, t_max, max_steps, hip_min,
-                  ground_tol, status, steps_taken, final_dist, X_final):
+                  ground_tol, status, steps_taken, final_dist, X_final, allow_scuff=False):
     """Iterate the step map up to n_steps times from each row of X (m, 8).
 
     Stops a row early when its distance (max norm) to x_star is below conv_tol
@@ -252,7 +258,8 @@ def iterate_batch(X, p, n_steps, x_star, conv_tol, rtol, atol, t_max, max_steps,
         d = np.inf
         for s in range(n_steps):
             st, _n = _step_core(x, p, rtol, atol, t_max, max_steps, hip_min,
-                                ground_tol if s == 0 else np.inf, xn, inf, rt, ry)
+                                ground_tol if s == 0 else np.inf, xn, inf, rt, ry,
+                                allow_scuff)
             if st != I.STATUS_OK:
                 st_final = st
                 taken = s
@@ -303,7 +310,7 @@ class StepResult:
         return self.status == "ok"
 
 
-def _reason(status: int, info: np.ndarray, opts: Options) -> str:
+def _reason(status: int, info: np.ndarray, opts: Options, ground_tol: float) -> str:
     t = info[I.INFO_T]
     tf = info[I.INFO_T_FAIL]
     if status == I.STATUS_OK:
@@ -312,8 +319,8 @@ def _reason(status: int, info: np.ndarray, opts: Options) -> str:
         h0, hd0 = info[INFO_H0], info[INFO_HD0]
         if not np.isfinite(h0):
             return "initial state is not finite (or its dynamics are not)"
-        if h0 < -opts.ground_tol:
-            return f"swing foot starts below the ground (h_sw={h0:.3g} < -{opts.ground_tol:g})"
+        if h0 < -ground_tol:
+            return f"swing foot starts below the ground (h_sw={h0:.3g} < -{ground_tol:g})"
         if not hd0 > 0:
             return f"swing foot does not start moving up (dh_sw/dt={hd0:.3g} <= 0)"
         return "initial state invalid (bank |psi| >= pi/2 or non-finite dynamics)"
@@ -344,7 +351,7 @@ def _reason(status: int, info: np.ndarray, opts: Options) -> str:
     return f"status {status}"
 
 
-def _make_result(status, x_out, info, opts, J=None) -> StepResult:
+def _make_result(status, x_out, info, opts, J=None, ground_tol=None) -> StepResult:
     st = int(status)
     return StepResult(
         state=x_out.copy(),
@@ -352,7 +359,7 @@ def _make_result(status, x_out, info, opts, J=None) -> StepResult:
         min_clearance=float(info[I.INFO_MIN_CLEAR]),
         min_normal_force=float(info[I.INFO_MIN_N]),
         status=STATUS_NAMES.get(st, f"status_{st}"),
-        reason=_reason(st, info, opts),
+        reason=_reason(st, info, opts, opts.ground_tol if ground_tol is None else ground_tol),
         nfev=int(info[I.INFO_NFEV]) if np.isfinite(info[I.INFO_NFEV]) else 0,
         nsteps=int(info[I.INFO_NSTEPS]) if np.isfinite(info[I.INFO_NSTEPS]) else 0,
         jacobian=J,
@@ -394,8 +401,9 @@ class Walker:
         info = np.empty(N_STEP_INFO)
         rt = np.empty(record)
         ry = np.empty((record, N_STATE))
-        st, nrec = _step_core(x, *self._args(ground_tol), x_out, info, rt, ry)
-        res = _make_result(st, x_out, info, self.options)
+        st, nrec = _step_core(x, *self._args(ground_tol), x_out, info, rt, ry,
+                              self.options.allow_scuff)
+        res = _make_result(st, x_out, info, self.options, None, ground_tol)
         if record:
             res.details["t"] = rt[:nrec].copy()
             res.details["x"] = ry[:nrec].copy()
@@ -407,8 +415,10 @@ class Walker:
         x_out = np.empty(N_STATE)
         J = np.empty((N_STATE, N_STATE))
         info = np.empty(N_STEP_INFO)
-        st = _step_jac_core(x, *self._args(ground_tol), x_out, J, info, 1)
-        return _make_result(st, x_out, info, self.options, J if st == I.STATUS_OK else None)
+        st = _step_jac_core(x, *self._args(ground_tol), x_out, J, info, 1, True,
+                            self.options.allow_scuff)
+        return _make_result(st, x_out, info, self.options, J if st == I.STATUS_OK else None,
+                            ground_tol)
 
     def step_many(self, X, *, threads: int | None = None, ground_tol: float | None = None):
         """Step maps of the rows of X (m, 8) in parallel; returns (X_out, status names, info)."""
@@ -420,7 +430,8 @@ class Walker:
         status = np.empty(m, dtype=np.int64)
         info = np.empty((m, N_STEP_INFO))
         with thread_count(threads):
-            step_batch(X, *self._args(ground_tol), X_out, status, info)
+            step_batch(X, *self._args(ground_tol), X_out, status, info,
+                       self.options.allow_scuff)
         return X_out, [STATUS_NAMES[int(s)] for s in status], info
 
 

@@ -1,0 +1,348 @@
+"""Derive the walker's equations of motion with sympy and write the numeric code.
+
+Run from the repository root (``scripts/derive_equations.py`` calls ``main``)::
+
+    python scripts/derive_equations.py            # rewrite src/passivewalk/_generated.py
+    python scripts/derive_equations.py --check    # exit 1 if the committed file differs
+
+Model and conventions: ``../shared/MODEL.md`` (restated in the README).  Every
+quantity is non-dimensional (leg mass 1, leg length 1, g = 1).
+
+Derivation (Kane's method in matrix form)
+-----------------------------------------
+Generalized coordinates q = (phi, psi, theta_st, theta_sw); generalized speeds
+u = dq/dt.  The rolling constraint is built into the velocities: the stance
+disc centre C_A moves with v_CA = w_A x (R1 uhat), uhat = Rz(phi) Rx(psi) e_z,
+so every velocity is v = J(q) u with J the partial velocities.  Kane's
+equations sum_i J_i^T (F_i - m a_i) = 0 with a_i = J_i du/dt + (dJ_i/dt) u give
+M(q) du/dt = F(q, u):
+
+    M = sum_i  Jv_i^T Jv_i + Jw_i^T I_i Jw_i
+    F = sum_i  Jv_i^T (g - bv_i) - Jw_i^T (I_i bw_i + w_i x I_i w_i)
+
+with angular velocities w_i and inertia tensors I_i in each leg's body frame,
+bv_i = (dJv_i/dt) u and bw_i = (dJw_i/dt) u.  No contact torque, frictionless
+hinge: only gravity does work.
+
+The generated module contains only arithmetic and numpy's sin/cos, so the same
+source runs as plain Python (the reference path) and under numba, both for
+float64 and complex128 arguments (complex-step derivatives).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+TARGET = Path(__file__).resolve().parent / "_generated.py"
+
+PARAM_NAMES = ("alpha", "W", "R1", "R2", "Xcm", "Ycm", "Zcm",
+               "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")
+
+
+def Rx(a):
+    return sp.Matrix([[1, 0, 0], [0, sp.cos(a), -sp.sin(a)], [0, sp.sin(a), sp.cos(a)]])
+
+
+def Ry(a):
+    return sp.Matrix([[sp.cos(a), 0, sp.sin(a)], [0, 1, 0], [-sp.sin(a), 0, sp.cos(a)]])
+
+
+def Rz(a):
+    return sp.Matrix([[sp.cos(a), -sp.sin(a), 0], [sp.sin(a), sp.cos(a), 0], [0, 0, 1]])
+
+
+def derive():
+    """Return a dict name -> (list of argument names, sympy Matrix)."""
+    q = sp.symbols("q0:4")          # phi, psi, theta_st, theta_sw
+    u = sp.symbols("u0:4")          # their rates
+    ud = sp.symbols("ud0:4")        # their second derivatives (for the contact force)
+    P = sp.symbols(PARAM_NAMES)
+    alpha, W, R1, _R2, Xcm, Ycm, Zcm, Ixx, Iyy, Izz, Ixy, Ixz, Iyz = P
+    phi, psi, th_st, th_sw = q
+    ex, ey, ez = sp.eye(3)[:, 0], sp.eye(3)[:, 1], sp.eye(3)[:, 2]
+
+    g = sp.Matrix([sp.sin(alpha), 0, -sp.cos(alpha)])
+    E = Rz(phi) * Rx(psi)                       # yaw-bank frame; its y axis is the hinge
+    RA = E * Ry(th_st)
+    RB = RA * Ry(th_sw - sp.pi)
+    a = E * ey                                   # hinge axis (= RA e_y = RB e_y)
+    uhat = E * ez                                # disc centre direction from the contact
+
+    # Positions relative to the stance contact point P_A (origin of this frame).
+    CA = R1 * uhat
+    OA = CA - RA * sp.Matrix([0, 0, R1])
+    GA = OA + RA * sp.Matrix([Xcm, Ycm, Zcm])
+    HA = OA + RA * ez
+    HB = HA - W * a
+    OB = HB - RB * ez
+    GB = OB + RB * sp.Matrix([Xcm, -Ycm, Zcm])
+    CB = OB + RB * sp.Matrix([0, 0, R1])
+    PB = CB - R1 * uhat                          # lowest point of B's disc (same plane normal a)
+
+    # Angular velocities: world frame and body frames.
+    wA = ez * u[0] + Rz(phi) * ex * u[1] + E * ey * u[2]
+    wB = wA + a * u[3]
+    wA_b = sp.simplify(RA.T * wA)
+    wB_b = sp.simplify(RB.T * wB)
+
+    def cross(x, y):
+        return x.cross(y)
+
+    # Velocities with the rolling constraint built in.
+    vCA = cross(wA, CA)                          # = w_A x (C_A - P_A), P_A material point at rest
+    vGA = vCA + cross(wA, GA - CA)
+    vHB = vCA + cross(wA, HB - CA)
+    vGB = vHB + cross(wB, GB - HB)
+
+    uvec = sp.Matrix(u)
+
+    def jac(v):
+        return v.jacobian(uvec)
+
+    def bias(v):
+        # (dJ/dt) u = sum_j dv/dq_j * dq_j/dt with dq/dt = u
+        return sum((v.diff(qj) * uj for qj, uj in zip(q, u)), sp.zeros(3, 1))
+
+    I_A = sp.Matrix([[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]])
+    Mir = sp.diag(1, -1, 1)
+    I_B = Mir * I_A * Mir
+
+    JvA, JvB, JwA, JwB = jac(vGA), jac(vGB), jac(wA_b), jac(wB_b)
+    bvA, bvB, bwA, bwB = bias(vGA), bias(vGB), bias(wA_b), bias(wB_b)
+
+    Mmat = JvA.T * JvA + JvB.T * JvB + JwA.T * I_A * JwA + JwB.T * I_B * JwB
+    Fvec = (JvA.T * (g - bvA) + JvB.T * (g - bvB)
+            - JwA.T * (I_A * bwA + cross(wA_b, I_A * wA_b))
+            - JwB.T * (I_B * bwB + cross(wB_b, I_B * wB_b)))
+
+    # Swing-foot height and its rate.
+    h_sw = sp.Matrix([PB[2]])
+    h_rate = h_sw.jacobian(sp.Matrix(q)) * uvec
+
+    # Angular momenta (world frame), linear in u.
+    wA_w = wA
+    wB_w = wB
+    IA_w = RA * I_A * RA.T
+    IB_w = RB * I_B * RB.T
+
+    def ang_mom(G, v, Iw, w, about):
+        return cross(G - about, v) + Iw * w
+
+    L_about = lambda pt: ang_mom(GA, vGA, IA_w, wA_w, pt) + ang_mom(GB, vGB, IB_w, wB_w, pt)
+    LA_hinge = (a.T * ang_mom(GA, vGA, IA_w, wA_w, HA))[0, 0]
+    LB_hinge = (a.T * ang_mom(GB, vGB, IB_w, wB_w, HB))[0, 0]
+    pre = sp.Matrix.vstack(L_about(PB), sp.Matrix([LA_hinge]))
+    post = sp.Matrix.vstack(L_about(sp.zeros(3, 1)), sp.Matrix([LB_hinge]))
+    Kpre = pre.jacobian(uvec)
+    Kpost = post.jacobian(uvec)
+
+    # Contact force on the stance foot: sum m a_G - sum m g.
+    udv = sp.Matrix(ud)
+    aGA = JvA * udv + bvA
+    aGB = JvB * udv + bvB
+    Fc = aGA + aGB - 2 * g
+
+    # Energy: kinetic, and potential relative to the stance contact point
+    # (add -2 sin(alpha) x_PA for the full potential).
+    T = (vGA.dot(vGA) + vGB.dot(vGB) + wA_b.dot(I_A * wA_b) + wB_b.dot(I_B * wB_b)) / 2
+    Vrel = -(g.dot(GA) + g.dot(GB))
+
+    pts = sp.Matrix.hstack(CA, GA, HA, HB, GB, CB, PB)     # 3 x 7
+    vels = sp.Matrix.hstack(vCA, vGA, vGB, wA_w, wB_w)     # 3 x 5
+    frames = sp.Matrix.hstack(RA, RB)                       # 3 x 6
+
+    qa, qua = ["q"], ["q", "u"]
+    return {
+        "eom": (qua, {"M": Mmat, "F": Fvec}),
+        "eom_derivatives": (qua, {"M": Mmat, "F": Fvec},
+                            {"dM": ("M", q), "dFq": ("F", q), "dFu": ("F", u)}),
+        "swing_height": (qa, {"out": h_sw}),
+        "swing_height_rate": (qua, {"out": h_rate}),
+        "impact_pre": (qa, {"K": Kpre}),
+        "impact_post": (qa, {"K": Kpost}),
+        "contact_force": (["q", "u", "ud"], {"out": Fc}),
+        "energy": (qua, {"out": sp.Matrix([T, Vrel])}),
+        "points": (qa, {"out": pts}),
+        "velocities": (qua, {"out": vels}),
+        "frames": (qa, {"out": frames}),
+    }, (q, u, ud, P)
+
+
+DOCS = {
+    "eom": "Mass matrix M (4, 4) and forcing F (4,) of the stance phase: M du/dt = F.",
+    "eom_derivatives": ("M, F as in eom, and their derivatives by forward-mode differentiation\n"
+                        "    of the same code: dM[k, r, c] = dM[r, c]/dq_k (4, 4, 4),\n"
+                        "    dFq[k, r] = dF[r]/dq_k (4, 4), dFu[k, r] = dF[r]/du_k (4, 4)."),
+    "swing_height": "Height h_sw of the swing foot's lowest point above the slope; out shape (1,).",
+    "swing_height_rate": "d h_sw / dt; out shape (1,).",
+    "impact_pre": ("K (4, 4): [total angular momentum about the swing contact point P_B "
+                   "(world x, y, z); stance leg's angular momentum about the hinge axis "
+                   "through its hip] = K u."),
+    "impact_post": ("K (4, 4): [total angular momentum about the stance contact point "
+                    "(world x, y, z); swing leg's angular momentum about the hinge axis "
+                    "through its hip] = K u."),
+    "contact_force": "Force of the ground on the stance foot (world x, y, z), out shape (3,).",
+    "energy": "out (2,): kinetic energy T and potential relative to the stance contact point.",
+    "points": ("out (3, 7), columns: C_A, G_A, H_A, H_B, G_B, C_B, P_B relative to the "
+               "stance contact point, world axes."),
+    "velocities": "out (3, 5), columns: v_CA, v_GA, v_GB, w_A, w_B (world axes).",
+    "frames": "out (3, 6): R_A then R_B (body-to-world rotation matrices).",
+}
+
+
+def _forward_mode(repl, outputs, wrt):
+    """Forward-mode differentiation of straight-line code.
+
+    repl : [(symbol, expr)] assignments in order; outputs : [expr] in terms of
+    them.  Returns (new assignments, {(output index, w): derivative expr}),
+    where each intermediate's derivative with respect to each w in ``wrt`` is
+    a new symbol d<x>_<w> (only where it is not identically zero).
+    """
+    dsym = {}
+    lines = []
+    wrt = list(wrt)
+
+    def d_of(e, w):
+        terms = []
+        for s in e.free_symbols:
+            if s == w:
+                terms.append(e.diff(s))
+            elif (s, w) in dsym:
+                terms.append(e.diff(s) * dsym[(s, w)])
+        return sp.Add(*terms) if terms else sp.S.Zero
+
+    for sym, e in repl:
+        for w in wrt:
+            d = d_of(e, w)
+            if d != 0:
+                ds = sp.Symbol(f"d{sym.name}_{w.name}")
+                dsym[(sym, w)] = ds
+                lines.append((ds, d))
+    outs = {}
+    for i, e in enumerate(outputs):
+        for w in wrt:
+            outs[(i, w)] = d_of(e, w)
+    return lines, outs
+
+
+def _code_for(name, args, outputs, syms, derivs=None):
+    q, u, ud, P = syms
+    derivs = derivs or {}
+    exprs, shapes, names, offsets = [], [], [], {}
+    for oname, mat in outputs.items():
+        names.append(oname)
+        shapes.append(mat.shape)
+        offsets[oname] = len(exprs)
+        exprs.extend(list(mat))
+    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations="basic")
+    printer = PythonCodePrinter({"fully_qualified_modules": False, "standard": "python3"})
+
+    def pr(e):
+        return printer.doprint(e)
+
+    lines = []
+    sig = ", ".join(args + ["p"] + names + list(derivs))
+    lines.append(f"def {name}({sig}):")
+    doc = DOCS[name]
+    lines.append(f'    """{doc}\n\n    Arguments: {", ".join(args)} (4,) each, p (13,) in PARAM_NAMES order;\n'
+                 f'    outputs are filled in place.  Generated: do not edit.\n    """')
+    used = set().union(*(e.free_symbols for e in exprs))
+    unknown = used - set(q) - set(u) - set(ud) - set(P)
+    if unknown:  # a symbol with no value would be a NameError at run time
+        raise ValueError(f"{name}: unexpected free symbols {sorted(map(str, unknown))}")
+    for arg, group in (("q", q), ("u", u), ("ud", ud)):
+        if arg in args:
+            for i, s in enumerate(group):
+                if s in used:
+                    lines.append(f"    {s.name} = {arg}[{i}]")
+    for i, s in enumerate(P):
+        if s in used:
+            lines.append(f"    {s.name} = p[{i}]")
+    dlines, douts = [], {}
+    if derivs:
+        wrt = []
+        for _src, ws in derivs.values():
+            wrt.extend(w for w in ws if w not in wrt)
+        dlines, douts = _forward_mode(repl, reduced, wrt)
+    # Interleave: each derivative line right after the assignment it differentiates
+    # would be nicer to read; correctness only needs it after its operands.
+    for sym, e in repl:
+        lines.append(f"    {sym} = {pr(e)}")
+    for sym, e in dlines:
+        lines.append(f"    {sym} = {pr(e)}")
+    k = 0
+    for oname, shape in zip(names, shapes):
+        for r in range(shape[0]):
+            for c in range(shape[1]):
+                idx = f"{r}, {c}" if shape[1] > 1 else f"{r}"
+                lines.append(f"    {oname}[{idx}] = {pr(reduced[k])}")
+                k += 1
+    for dname, (src, ws) in derivs.items():
+        shape = shapes[names.index(src)]
+        base = offsets[src]
+        for kw, w in enumerate(ws):
+            for r in range(shape[0]):
+                for c in range(shape[1]):
+                    idx = f"{kw}, {r}, {c}" if shape[1] > 1 else f"{kw}, {r}"
+                    e = douts[(base + r * shape[1] + c, w)]
+                    lines.append(f"    {dname}[{idx}] = {pr(e)}")
+    return "\n".join(lines)
+
+
+def generate() -> str:
+    funcs, syms = derive()
+    parts = [
+        '"""Equations of motion of the passive walker, generated by scripts/derive_equations.py.',
+        "",
+        "Do not edit: regenerate with `python scripts/derive_equations.py`.",
+        "Only arithmetic and numpy's sin/cos appear, so each function runs as plain",
+        "Python and under numba (float64 or complex128).",
+        '"""',
+        "",
+        "from numpy import cos, sin",
+        "",
+        f"PARAM_NAMES = {PARAM_NAMES!r}",
+        "",
+    ]
+    for name, spec in funcs.items():
+        parts.append("")
+        parts.append(_code_for(name, *spec[:2], syms, *spec[2:]))
+        parts.append("")
+    text = "\n".join(parts)
+    text = text.replace("math.pi", "3.141592653589793")
+    return text.rstrip() + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="compare with the committed file")
+    ap.add_argument("--output", type=Path, default=TARGET)
+    args = ap.parse_args(argv)
+    text = generate()
+    if args.check:
+        old = args.output.read_text() if args.output.exists() else ""
+        if old != text:
+            print(f"{args.output} is out of date: run scripts/derive_equations.py", file=sys.stderr)
+            return 1
+        print("generated code is up to date")
+        return 0
+    args.output.write_text(text)
+    print(f"wrote {args.output} ({len(text.splitlines())} lines)")
+    return 0
+
+
+def lambdified_eom():
+    """The obvious baseline: ``sympy.lambdify`` of M and F (no common subexpressions),
+    as ``f(q, u, p) -> (M, F)``.  Takes ~10 s (the derivation)."""
+    funcs, (q, u, _ud, P) = derive()
+    _, outs = funcs["eom"][:2]
+    return sp.lambdify((q, u, P), [outs["M"], outs["F"]], modules="numpy")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

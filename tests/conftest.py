@@ -1,0 +1,28 @@
+"""Shared fixtures: the paper's preset, a walker, and its converged gait (computed once)."""
+
+import numpy as np
+import pytest
+
+from passivewalk import Walker, find_fixed_point, get_preset
+
+
+@pytest.fixture(scope="session")
+def preset():
+    return get_preset("coleman2001")
+
+
+@pytest.fixture(scope="session")
+def p(preset):
+    return preset.params.as_array()
+
+
+@pytest.fixture(scope="session")
+def walker(preset):
+    return Walker(preset.params)
+
+
+@pytest.fixture(scope="session")
+def gait(walker, preset):
+    fp = find_fixed_point(walker, np.array(preset.state))
+    assert fp.success, fp.reason
+    return fp

@@ -1,0 +1,106 @@
+"""Fixed points, Jacobians and continuation: the paper's numbers and the checks behind them."""
+
+import numpy as np
+import pytest
+
+from passivewalk import Options, Walker, find_fixed_point, solve_gait
+from passivewalk.fixedpoint import fd_jacobian, sorted_eigenvalues
+from passivewalk.stepmap import N_STEP_INFO, _step_jac_core
+
+
+def test_paper_gait_reproduced(gait, preset):
+    assert gait.status == "ok"
+    assert np.max(np.abs(gait.state - np.array(preset.state))) <= 5e-5
+    assert abs(gait.period - preset.period) <= 2e-5
+    assert abs(gait.max_abs_eigenvalue - preset.max_abs_eigenvalue) <= 1e-6
+    assert gait.residual <= 1e-10
+    assert gait.min_clearance > 0 and gait.min_normal_force > 0
+    assert gait.stable
+
+
+def test_zero_eigenvalue_present(gait):
+    mods = np.abs(gait.eigenvalues)
+    assert np.all(np.diff(mods) <= 1e-12)           # sorted, largest first
+    assert mods[-1] < 1e-12                          # images lie on h_sw = 0
+    assert mods[-2] > 1e-2                           # and only one is zero
+
+
+def test_exact_and_fd_jacobians_agree(walker, gait):
+    Jfd, _ = fd_jacobian(walker, gait.state, h=1e-5)
+    np.testing.assert_allclose(gait.jacobian, Jfd, rtol=0, atol=2e-6)
+    lam_fd = np.abs(sorted_eigenvalues(Jfd)[0])
+    assert abs(lam_fd - gait.max_abs_eigenvalue) <= 3e-8
+
+
+def test_fd_step_convergence(walker, gait):
+    """Central differences converge like h^2 to the exact value (the basis of DEFAULT_FD_STEP)."""
+    errs = {}
+    for h in (1e-3, 1e-4, 1e-5):
+        J, _ = fd_jacobian(walker, gait.state, h=h)
+        errs[h] = abs(np.abs(sorted_eigenvalues(J)[0]) - gait.max_abs_eigenvalue)
+    assert 30 < errs[1e-3] / errs[1e-4] < 300
+    assert errs[1e-5] < errs[1e-4] < errs[1e-3]
+    assert errs[1e-5] < 3e-8
+
+
+def test_saltation_term_matters(walker, gait, p):
+    """Without the event-time correction the Jacobian is wrong: this test fails if it is dropped."""
+    o = walker.options
+    args = (o.rtol, o.atol, o.t_max, o.max_steps, o.hip_min, np.inf)
+    Js = {}
+    for salt in (True, False):
+        xo, J, info = np.empty(8), np.empty((8, 8)), np.empty(N_STEP_INFO)
+        assert _step_jac_core(gait.state, p, *args, xo, J, info, 1, salt) == 0
+        Js[salt] = J
+    Jfd, _ = fd_jacobian(walker, gait.state, h=1e-5)
+    assert np.max(np.abs(Js[True] - Jfd)) < 2e-6
+    assert np.max(np.abs(Js[False] - Jfd)) > 1e-2
+
+
+def test_eigenvalue_converges_with_tolerance(preset, gait):
+    lam = {}
+    for tol in (1e-12, 1e-13):
+        fp = find_fixed_point(Walker(preset.params, Options(rtol=tol, atol=tol)), gait.state)
+        assert fp.success
+        lam[tol] = fp.max_abs_eigenvalue
+    assert abs(lam[1e-12] - lam[1e-13]) <= 1e-11
+
+
+def test_fd_method_end_to_end(walker, preset, gait):
+    fp = find_fixed_point(walker, np.array(preset.state), jacobian="fd")
+    assert fp.success and fp.jacobian_method == "fd"
+    np.testing.assert_allclose(fp.state, gait.state, atol=1e-10)
+    assert abs(fp.max_abs_eigenvalue - gait.max_abs_eigenvalue) <= 3e-8
+
+
+def test_bad_guess_is_a_status(walker, preset):
+    x = np.array(preset.state)
+    x[5] += 0.5
+    fp = find_fixed_point(walker, x)
+    assert fp.status != "ok" and fp.reason
+    fp = find_fixed_point(walker, np.full(8, np.nan))
+    assert fp.status == "invalid_state"
+    with pytest.raises(ValueError, match="jacobian method"):
+        find_fixed_point(walker, np.array(preset.state), jacobian="magic")
+
+
+@pytest.mark.parametrize("changes", [{"alpha": 0.074}, {"W": 0.35}, {"R1": 0.13},
+                                     {"Zcm": 0.3137 * 1.03}, {"alpha": 0.068, "Ycm": 0.68}])
+def test_continuation_reaches_nearby_parameters(changes):
+    sol = solve_gait("coleman2001", changes)
+    assert sol.status == "ok", sol.reason
+    fp = sol.fixed_point
+    assert fp.residual <= 1e-10
+    for k, v in changes.items():
+        assert getattr(sol.params, k) == v
+    # the gait really is periodic at the new parameters (checked from scratch)
+    r = Walker(sol.params).step(fp.state)
+    assert np.max(np.abs(r.state - fp.state)) <= 1e-10
+    assert sol.continuation.steps >= 1
+
+
+def test_lost_branch_is_not_reached():
+    sol = solve_gait("coleman2001", {"alpha": 0.5})
+    assert sol.status == "not_reached"
+    assert "continuation stopped" in sol.reason
+    assert 0 < sol.continuation.s_reached < 1

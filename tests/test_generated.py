@@ -1,0 +1,94 @@
+"""The generated equations: reproducible from the script, derivatives right."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from passivewalk import _generated as G
+from passivewalk import dynamics as D
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_committed_code_is_what_the_script_generates(tmp_path):
+    out = tmp_path / "gen.py"
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "derive_equations.py"),
+                    "--output", str(out)], check=True, capture_output=True, timeout=300)
+    committed = (ROOT / "src" / "passivewalk" / "_generated.py").read_text()
+    assert out.read_text() == committed, "run: python scripts/derive_equations.py"
+
+
+def _random_states(n, seed=1):
+    rng = np.random.default_rng(seed)
+    base = np.array([0.1, -0.01, -0.16, 3.44, -0.13, -0.02, 0.47, -0.39])
+    return base + rng.normal(scale=[0.3, 0.2, 0.3, 0.3, 0.5, 0.5, 0.5, 0.5], size=(n, 8))
+
+
+@pytest.mark.parametrize("k", range(5))
+def test_eom_derivatives_match_complex_step_of_generated_eom(p, k):
+    """Forward-mode derivatives (generated) against complex steps of the generated eom
+    itself, run as plain Python on complex arrays."""
+    x = _random_states(5)[k]
+    q, u = x[:4], x[4:]
+    M, F = np.empty((4, 4)), np.empty(4)
+    dM, dFq, dFu = np.empty((4, 4, 4)), np.empty((4, 4)), np.empty((4, 4))
+    G.eom_derivatives(q, u, p, M, F, dM, dFq, dFu)
+    M0, F0 = np.empty((4, 4)), np.empty(4)
+    G.eom(q, u, p, M0, F0)
+    np.testing.assert_allclose(M, M0, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(F, F0, rtol=0, atol=1e-14)
+    hcs = 1e-30
+    for j in range(4):
+        for which in ("q", "u"):
+            qc, uc = q.astype(complex), u.astype(complex)
+            (qc if which == "q" else uc)[j] += 1j * hcs
+            Mc, Fc = np.empty((4, 4), complex), np.empty(4, complex)
+            G.eom(qc, uc, p, Mc, Fc)
+            if which == "q":
+                np.testing.assert_allclose(dM[j], Mc.imag / hcs, rtol=1e-12, atol=1e-13)
+                np.testing.assert_allclose(dFq[j], Fc.imag / hcs, rtol=1e-12, atol=1e-13)
+            else:
+                assert np.all(Mc.imag == 0)  # M does not depend on u
+                np.testing.assert_allclose(dFu[j], Fc.imag / hcs, rtol=1e-12, atol=1e-13)
+
+
+def test_state_jacobian_matches_central_differences(p):
+    """Compiled Df against central differences of the compiled rhs (a different route)."""
+    for x in _random_states(3, seed=7):
+        f, Df = np.empty(8), np.empty((8, 8))
+        D.state_jacobian(x, p, f, Df)
+        np.testing.assert_allclose(f, D.rhs_py(x, p), rtol=1e-13, atol=1e-13)
+        h = 1e-6
+        Dfd = np.empty((8, 8))
+        for j in range(8):
+            e = np.zeros(8)
+            e[j] = h
+            Dfd[:, j] = (D.rhs_py(x + e, p) - D.rhs_py(x - e, p)) / (2 * h)
+        np.testing.assert_allclose(Df, Dfd, rtol=1e-6, atol=1e-7)
+        Dcs = np.empty((8, 8))
+        D.state_jacobian_cs(x, p, Dcs)
+        np.testing.assert_allclose(Df, Dcs, rtol=1e-12, atol=1e-12)
+
+
+def test_swing_height_rate_is_time_derivative(p):
+    for x in _random_states(3, seed=3):
+        out = np.empty(1)
+        G.swing_height_rate(x[:4], x[4:], p, out)
+        h = 1e-6
+
+        def hq(q):
+            o = np.empty(1)
+            G.swing_height(q, p, o)
+            return o[0]
+        fd = (hq(x[:4] + h * x[4:]) - hq(x[:4] - h * x[4:])) / (2 * h)
+        assert out[0] == pytest.approx(fd, abs=1e-9)
+
+
+def test_generated_functions_document_themselves():
+    for name in ("eom", "eom_derivatives", "swing_height", "impact_pre", "impact_post",
+                 "contact_force", "energy", "points", "velocities", "frames"):
+        doc = getattr(G, name).__doc__
+        assert doc and "PARAM_NAMES" in doc, name

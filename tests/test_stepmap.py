@@ -1,0 +1,127 @@
+"""The step map: agreement of routes, convergence, events, and every failure status."""
+
+import numpy as np
+import pytest
+
+from passivewalk import dynamics as D
+from passivewalk.reference import ReferenceWalker
+from passivewalk.stepmap import Options, Walker
+
+
+def test_paper_fixed_point_maps_to_itself_within_rounding(walker, preset, p):
+    x = np.array(preset.state)
+    assert abs(D.foot_height(x, p)) < 2e-6     # printed q* is rounded to 5 decimals
+    r = walker.step(x)
+    assert r.success, r.reason
+    assert np.max(np.abs(r.state - x)) < 2.5e-5
+    assert r.period == pytest.approx(preset.period, abs=2e-5)
+    assert r.min_clearance > 0 and r.min_normal_force > 0
+    assert abs(D.foot_height(r.state, p)) < 1e-13   # every image lies on the section
+
+
+def test_compiled_and_reference_paths_agree(walker, preset):
+    x = np.array(preset.state)
+    ref = ReferenceWalker(preset.params, rtol=1e-12, atol=1e-12).step(x)
+    r = walker.step(x)
+    assert ref["status"] == "ok"
+    np.testing.assert_allclose(r.state, ref["state"], rtol=0, atol=1e-10)
+    assert r.period == pytest.approx(ref["period"], abs=1e-10)
+
+
+def test_results_converge_as_tolerance_tightens(preset):
+    x = np.array(preset.state)
+    best = Walker(preset.params, Options(rtol=1e-14, atol=1e-14)).step(x)
+    errs = []
+    for tol in (1e-6, 1e-8, 1e-10, 1e-12):
+        r = Walker(preset.params, Options(rtol=tol, atol=tol)).step(x)
+        errs.append(max(np.max(np.abs(r.state - best.state)), abs(r.period - best.period)))
+    assert all(b < a for a, b in zip(errs, errs[1:])), errs
+    assert errs[-1] < 1e-10
+    assert errs[0] > 1e-9      # the loose tolerance really is worse
+
+
+def test_recorded_trajectory_ends_on_the_ground(walker, preset, p):
+    r = walker.step(np.array(preset.state), record=1000)
+    t, xs = r.details["t"], r.details["x"]
+    assert t[0] == 0 and t[-1] == pytest.approx(r.period, abs=1e-15)
+    assert np.all(np.diff(t) > 0)
+    hs = np.array([D.foot_height(x, p) for x in xs])
+    assert abs(hs[-1]) < 1e-13 and np.all(hs[1:-1] > 0)
+    # clearance: the interior minimum of h_sw (between its first and last peak),
+    # located on the dense output, so at or below every sample there
+    peaks = [i for i in range(1, len(hs) - 1) if hs[i - 1] < hs[i] > hs[i + 1]]
+    between = hs[peaks[0]:peaks[-1] + 1]
+    assert len(peaks) >= 2
+    assert r.min_clearance <= between.min() + 1e-15
+    assert r.min_clearance == pytest.approx(between.min(), abs=5e-4)
+
+
+# Constructed failures: each perturbation of q* (no section check) and the status it must give.
+FAILURES = [
+    (1, +0.5, "fell", "hip height"),
+    (6, +1.0, "stance_liftoff", "normal force"),
+    (5, +0.2, "scuff", "mid-swing"),
+    (6, +0.5, "no_separation", "would not leave the ground"),
+]
+
+
+@pytest.mark.parametrize("index, delta, status, words", FAILURES)
+def test_failure_statuses(walker, preset, index, delta, status, words):
+    x = np.array(preset.state)
+    x[index] += delta
+    r = walker.step(x, ground_tol=np.inf)
+    assert r.status == status, r.reason
+    assert words in r.reason
+    assert not r.success
+
+
+def test_invalid_initial_states(walker, preset):
+    x = np.array(preset.state)
+    bad = x.copy()
+    bad[2] = np.nan
+    r = walker.step(bad)
+    assert r.status == "invalid_state" and "not finite" in r.reason
+    low = x.copy()
+    low[1] += 0.1          # banked toward the swing leg: swing foot 0.036 below ground
+    r = walker.step(low)
+    assert r.status == "invalid_state" and "below the ground" in r.reason
+    down = x.copy()
+    down[4:] = -down[4:]   # time-reversed: the swing foot moves down
+    r = walker.step(down)
+    assert r.status == "invalid_state" and "moving up" in r.reason
+    with pytest.raises(ValueError, match="8 components"):
+        walker.step(x[:7])
+
+
+def test_time_and_step_limits(preset):
+    x = np.array(preset.state)
+    r = Walker(preset.params, Options(t_max=0.5)).step(x)
+    assert r.status == "no_heelstrike" and "t_max=0.5" in r.reason
+    r = Walker(preset.params, Options(max_steps=5)).step(x)
+    assert r.status == "max_steps" and "5" in r.reason
+
+
+def test_tensile_impulse_detected(walker, preset):
+    x = np.array(preset.state) + np.array([-0.122, 0.028, 0.1, -0.068, -0.011, -0.036, 0.097, -0.067])
+    r = walker.step(x, ground_tol=np.inf)
+    assert r.status == "tensile_impulse", r.reason
+    assert r.details["normal_impulse"] < 0
+
+
+def test_options_validated():
+    with pytest.raises(ValueError, match="rtol"):
+        Options(rtol=-1)
+    with pytest.raises(ValueError, match="max_steps"):
+        Options(max_steps=0)
+
+
+def test_batch_equals_single_and_is_thread_independent(walker, preset):
+    rng = np.random.default_rng(0)
+    X = np.array(preset.state) + rng.normal(scale=0.01, size=(12, 8))
+    singles = [walker.step(x, ground_tol=np.inf) for x in X]
+    for threads in (1, 2):
+        Xo, st, _info = walker.step_many(X, threads=threads, ground_tol=np.inf)
+        assert st == [s.status for s in singles]
+        for s, xo in zip(singles, Xo):
+            if s.success:
+                np.testing.assert_array_equal(xo, s.state)
