@@ -26,3 +26,11 @@ def gait(walker, preset):
     fp = find_fixed_point(walker, np.array(preset.state))
     assert fp.success, fp.reason
     return fp
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    cases = getattr(config, "_robustness_cases", None)
+    if cases:
+        total = sum(cases.values())
+        parts = ", ".join(f"{k}: {v}" for k, v in cases.items())
+        terminalreporter.write_line(f"property-based cases run: {total} ({parts})")

@@ -14,6 +14,11 @@ Main entry points::
 
 __version__ = "0.1.0"
 
+from . import _cache
+
+NUMBA_CACHE = _cache.configure()     # before any compiled kernel is defined
+
+
 from .continuation import ContinuationResult, continue_gait
 from .fixedpoint import FixedPointResult, fd_jacobian, find_fixed_point
 from .gait import GaitSolution, gait_to_dict, solve_gait

@@ -139,6 +139,94 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def _gait_params_state(args):
+    """Parameters and a starting state for plot-gait / basin-slice: the gait solved at
+    the preset with --set changes, or (plot-gait --state) the given state as is."""
+    from .gait import solve_gait
+    pre = get_preset(args.preset)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        params = pre.params.replace(**_changes(args.set))
+    if getattr(args, "state", None):
+        return params, _parse_state(args.state), None
+    print("solving the gait ...", file=sys.stderr, flush=True)
+    sol = solve_gait(args.preset, _changes(args.set), options=_options(args))
+    if not sol.fixed_point.success or sol.status != "ok":
+        raise UsageError(f"no gait at these parameters: {sol.reason}")
+    return params, sol.fixed_point.state, sol.fixed_point
+
+
+def cmd_plot_gait(args) -> int:
+    from .figures import plot_eigenvalues, plot_gait
+    from .trajectory import simulate_gait
+    if args.steps < 1:
+        raise UsageError("--steps must be >= 1")
+    params, x0, fp = _gait_params_state(args)
+    opts = _options(args)
+    traj = simulate_gait(params, x0, args.steps, options=opts)
+    formats = [f for f in args.format.split(",") if f]
+    title = f"{args.preset}" + (f" ({', '.join(args.set)})" if args.set else "")
+    written = plot_gait(traj, args.out, title=title, formats=formats)
+    if fp is not None and fp.eigenvalues is not None:
+        ref = get_preset(args.preset).max_abs_eigenvalue if not args.set else None
+        written += plot_eigenvalues(fp.eigenvalues, f"{args.out}_eigenvalues", title=title,
+                                    reference=ref, formats=formats)
+    if args.animation:
+        from .animation import animate_walker
+        written.append(animate_walker(params, x0, args.animation_steps, args.animation,
+                                      args.fps, options=opts, title=title, progress=True))
+    d = {"files": [str(w) for w in written], "steps": list(traj.status),
+         "reason": traj.reason}
+    if args.json:
+        print(json.dumps(d))
+    else:
+        for w in written:
+            print(w)
+        if not all(s == "ok" for s in traj.status):
+            print(f"note: the motion stopped: {traj.reason}", file=sys.stderr)
+    return 0
+
+
+def _pair(text: str, what: str) -> tuple[float, float]:
+    parts = [t for t in text.replace(" ", "").split(",") if t]
+    try:
+        lo, hi = (float(t) for t in parts)
+    except ValueError:
+        raise UsageError(f"{what}: expected LO,HI (two numbers), got {text!r}") from None
+    return lo, hi
+
+
+def cmd_basin_slice(args) -> int:
+    from .basin import slice_grid
+    from .figures import plot_basin_slice
+    params, x_star, fp = _gait_params_state(args)
+    try:
+        res = slice_grid(x_star, params, args.a, _pair(args.range_a, "--range-a"), args.n_a,
+                         args.b, _pair(args.range_b, "--range-b"), args.n_b,
+                         n_steps=args.steps, conv_tol=args.conv_tol, options=_options(args),
+                         threads=args.threads, progress=not args.quiet)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    formats = [f for f in args.format.split(",") if f]
+    written = plot_basin_slice(res.table, args.out, formats=formats)
+    table_path = f"{args.out}.csv"
+    res.table.to_csv(table_path, index=False)
+    written.append(table_path)
+    summ = {k: v for k, v in res.summary.items()}
+    summ.update(conv_tol=res.conv_tol, n_steps=res.n_steps, seconds=res.seconds,
+                files=[str(w) for w in written])
+    if args.json:
+        print(json.dumps(summ))
+    else:
+        for w in written:
+            print(w)
+        print(f"{res.coord_a} x {res.coord_b}: {summ['n_converged']}/{summ['n_cells']} cells "
+              f"converge ({100 * summ['converged_fraction']:.1f}%), {summ['n_fell']} fall, "
+              f"{summ['n_walking']} still walking, {summ['n_invalid']} invalid; "
+              f"conv_tol {res.conv_tol:.3g}, {res.seconds:.1f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="passivewalk",
                  description="Stability of passive-dynamic walkers: the 3D walker of "
@@ -171,6 +259,39 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also time scipy + sympy.lambdify (no cse), the textbook baseline (slow)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("plot-gait", help="the paper's Fig. 2 for a gait (and its eigenvalues, "
+                                         "optionally an animation)")
+    _add_model_args(p)
+    p.add_argument("--state", help="start from this post-heelstrike state instead of the "
+                                   "solved gait (q1,...,q8)")
+    p.add_argument("--steps", type=int, default=2, help="steps to plot (default 2)")
+    p.add_argument("--out", default="gait", help="output path stem (default: ./gait)")
+    p.add_argument("--format", default="png,svg", help="comma-separated formats (png,svg)")
+    p.add_argument("--animation", metavar="PATH.gif", help="also write an animated GIF")
+    p.add_argument("--animation-steps", type=int, default=6, help="steps animated (default 6)")
+    p.add_argument("--fps", type=int, default=15, help="animation frames per second")
+    p.set_defaults(func=cmd_plot_gait)
+
+    p = sub.add_parser("basin-slice", help="basin of attraction on a grid over two state "
+                                           "coordinates (figure + CSV)")
+    _add_model_args(p)
+    names = "phi, psi, theta_st, dphi, dpsi, dtheta_st, dtheta_sw"
+    p.add_argument("--a", default="psi", help=f"first coordinate ({names}; default psi)")
+    p.add_argument("--range-a", default="-0.015,0.015", help="LO,HI perturbation of --a")
+    p.add_argument("--n-a", type=int, default=41, help="grid points along --a")
+    p.add_argument("--b", default="dpsi", help="second coordinate (default dpsi)")
+    p.add_argument("--range-b", default="-0.015,0.015", help="LO,HI perturbation of --b")
+    p.add_argument("--n-b", type=int, default=41, help="grid points along --b")
+    p.add_argument("--steps", type=int, default=80, help="largest number of steps per cell")
+    p.add_argument("--conv-tol", type=float, default=None,
+                   help="max-norm distance to the fixed point counted as converged "
+                        "(default: 1e-2 x the gait's smallest coordinate scale)")
+    p.add_argument("--threads", type=int, default=None, help="numba threads")
+    p.add_argument("--out", default="basin_slice", help="output path stem")
+    p.add_argument("--format", default="png,svg", help="comma-separated figure formats")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=cmd_basin_slice)
     return ap
 
 

@@ -1,0 +1,149 @@
+"""Property-based tests of every input boundary of the core and the CLI.
+
+Each case either works or fails with a named, one-line reason; none raises an
+unexpected exception, and the step map always returns (bounded by t_max and
+max_steps).  The number of cases run is printed in the terminal summary.
+"""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from passivewalk import STATUS_NAMES, Options, Walker, find_fixed_point, get_preset
+from passivewalk.cli import main
+from passivewalk.parameters import PARAM_NAMES, ParameterError, Parameters
+
+PRESET = get_preset("coleman2001")
+BASE = PRESET.params.as_dict()
+STATE = np.array(PRESET.state)
+CASES = {}
+
+
+def count(name):
+    CASES[name] = CASES.get(name, 0) + 1
+
+
+any_float = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True, width=64),
+    st.floats(min_value=-1e3, max_value=1e3),
+    st.sampled_from([0.0, -0.0, 1e-300, -1e-300, 1e300, math.pi / 2, 1.0 - 1e-16]),
+)
+FAST = settings(max_examples=150, deadline=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+def _nudged(draw_dict):
+    d = dict(BASE)
+    d.update(draw_dict)
+    return d
+
+
+@FAST
+@given(st.dictionaries(st.sampled_from(PARAM_NAMES), any_float, max_size=4))
+def test_random_parameters_validate_or_name_the_field(changes):
+    count("parameters")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            Parameters(**_nudged(changes))
+    except ParameterError as exc:
+        msg = str(exc)
+        assert "\n" not in msg
+        assert any(n in msg for n in PARAM_NAMES) or "inertia" in msg
+
+
+# Relative perturbations of the paper's parameters that stay valid often enough
+# to exercise the dynamics: near-singular inertia, extreme slopes, foot radii near the limits.
+valid_changes = st.fixed_dictionaries({}, optional={
+    "alpha": st.floats(min_value=-1.5, max_value=1.5),
+    "R1": st.floats(min_value=0.0, max_value=0.999),
+    "W": st.floats(min_value=0.0, max_value=3.0),
+    "Zcm": st.floats(min_value=-2, max_value=2),
+    "Ycm": st.floats(min_value=-2, max_value=2),
+    "Iyy": st.floats(min_value=1e-6, max_value=0.2),
+    "Iyz": st.floats(min_value=-0.2, max_value=0.2),
+})
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(valid_changes)
+def test_step_map_with_odd_parameters_returns_a_status(changes):
+    count("odd-parameter steps")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            params = Parameters(**_nudged(changes))
+    except ParameterError:
+        return
+    r = Walker(params, Options(max_steps=4000)).step(STATE, ground_tol=math.inf)
+    assert r.status in STATUS_NAMES.values()
+    assert r.reason and "\n" not in r.reason
+    if r.success:
+        assert np.all(np.isfinite(r.state)) and r.period > 0
+
+
+walker = Walker(PRESET.params, Options(max_steps=4000))
+
+
+@FAST
+@given(st.lists(any_float, min_size=8, max_size=8))
+def test_random_states_give_a_status(values):
+    count("random states")
+    x = np.array(values)
+    r = walker.step(x)
+    assert r.status in STATUS_NAMES.values()
+    assert r.reason
+    if not np.all(np.isfinite(x)):
+        assert r.status == "invalid_state"
+    if r.success:
+        assert np.all(np.isfinite(r.state))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.floats(min_value=-0.3, max_value=0.3), min_size=8, max_size=8))
+def test_perturbed_gait_states_give_a_status(delta):
+    count("perturbed states")
+    r = walker.step(STATE + np.array(delta), ground_tol=math.inf)
+    assert r.status in STATUS_NAMES.values()
+    if r.success:
+        assert r.period > 0 and np.all(np.isfinite(r.state))
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.floats(min_value=-0.05, max_value=0.05), min_size=8, max_size=8))
+def test_newton_from_perturbed_guesses_never_raises(delta):
+    count("Newton guesses")
+    fp = find_fixed_point(walker, STATE + np.array(delta), max_iter=8)
+    assert fp.status in {"ok", "not_converged", *STATUS_NAMES.values()}
+    if fp.success:
+        assert fp.residual <= 1e-12
+
+
+cli_token = st.one_of(
+    st.sampled_from(["fixed-point", "step", "reproduce", "--set", "--state", "--json",
+                     "--preset", "--rtol", "--atol", "alpha=0.07", "W=-1", "beta=2", "R1=1",
+                     "coleman2001", "x", "1,2,3", "nan", "--jacobian", "fd", "exact", "-h"]),
+    st.text(alphabet=st.characters(codec="ascii", exclude_characters="\x00"), max_size=12),
+)
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(cli_token, max_size=5))
+def test_cli_never_tracebacks(argv):
+    count("CLI argument lists")
+    try:
+        code = main(argv)
+    except SystemExit as e:      # --help / --version
+        assert e.code in (0, None)
+        return
+    assert code in (0, 1, 2)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _report_counts(request):
+    yield
+    request.config._robustness_cases = dict(CASES)
