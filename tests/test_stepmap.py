@@ -125,3 +125,21 @@ def test_batch_equals_single_and_is_thread_independent(walker, preset):
         for s, xo in zip(singles, Xo):
             if s.success:
                 np.testing.assert_array_equal(xo, s.state)
+
+
+def test_integrator_failure_is_a_status(walker, preset):
+    x = np.array(preset.state)
+    x[6:] = 1e8          # absurd rates: the error control cannot find a step size
+    r = walker.step(x, ground_tol=np.inf)
+    assert r.status == "integration_failed" and "step size underflow" in r.reason
+
+
+def test_continuation_step_limit():
+    from passivewalk import Walker as Wk
+    from passivewalk.continuation import continue_gait
+    from passivewalk.parameters import get_preset
+    pre = get_preset("coleman2001")
+    res = continue_gait(lambda q: Wk(q), pre.params, np.array(pre.state),
+                        pre.params.replace(alpha=0.08), max_steps=2)
+    assert res.status == "not_reached" and "step limit 2" in res.reason
+    assert 0 < res.s_reached < 1

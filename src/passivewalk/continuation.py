@@ -54,13 +54,14 @@ def _relative_change(p0: Parameters, p1: Parameters) -> float:
 
 def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0,
                   p1: Parameters, *, max_rel_step: float = 0.02, min_ds: float = 1e-4,
-                  tol: float = 1e-12, jacobian: str = "exact",
+                  tol: float = 1e-12, jacobian: str = "exact", max_steps: int = 2000,
                   progress: Callable[[float], None] | None = None) -> ContinuationResult:
     """Follow the gait with state x0 at parameters p0 to parameters p1.
 
     max_rel_step : largest relative parameter change of a first step
         (change / max(|value|, 0.05), the largest over the 13 parameters).
     Every intermediate fixed point is solved to ``tol`` (the final one too).
+    At most ``max_steps`` attempted steps (successful or not), so it always ends.
     Returns the last gait reached; never raises for a lost branch.
     """
     x0 = np.asarray(x0, dtype=float)
@@ -79,7 +80,13 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
     fp = fp0
     steps = 0
     last_reason = ""
+    attempts = 0
     while s < 1.0:
+        attempts += 1
+        if attempts > max_steps:
+            return ContinuationResult(fp, path_parameters(p0, p1, s), s, steps, "not_reached",
+                                      f"continuation step limit {max_steps} reached at s={s:.4g}",
+                                      path)
         s_try = min(1.0, s + ds)
         if len(hist) >= 2:
             (sa, xa), (sb, xb) = hist[-2], hist[-1]
