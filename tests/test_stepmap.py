@@ -143,3 +143,35 @@ def test_continuation_step_limit():
                         pre.params.replace(alpha=0.08), max_steps=2)
     assert res.status == "not_reached" and "step limit 2" in res.reason
     assert 0 < res.s_reached < 1
+
+
+def test_outcome_does_not_depend_on_where_steps_land(gait, preset):
+    """A dip below the ground inside one integrator step is still a scuff: the
+    outcome is the same at tolerances 1e-12 and 1e-4 (regression: it used to be
+    'ok' when the dip fell between two step ends)."""
+    rng = np.random.default_rng(1)
+    walkers = [Walker(preset.params, Options(rtol=t, atol=t)) for t in (1e-12, 1e-4)]
+    statuses = []
+    for _ in range(60):
+        x = gait.state + rng.normal(scale=0.01, size=8)
+        outs = [w.step(x, ground_tol=np.inf) for w in walkers]
+        assert outs[0].status == outs[1].status, [o.reason for o in outs]
+        if outs[0].success and outs[0].details["h0"] >= 0:   # (ground_tol=inf lets h0 < 0)
+            assert outs[0].min_clearance > 0
+        statuses.append(outs[0].status)
+    assert "scuff" in statuses and "ok" in statuses
+
+
+@pytest.mark.parametrize("h0", [1e-15, -1e-15])
+def test_first_step_armed_from_the_ground(gait, p, preset, h0):
+    """A foot that starts on the ground (to rounding, either sign) and barely rises
+    touches down again at once: a scuff, whichever side of zero h_sw starts."""
+    x = gait.state.copy()
+    c = np.array([D.foot_height_rate(np.r_[x[:4], np.eye(4)[i]], p) for i in range(4)])
+    x[4:] -= (c @ x[4:] - 1e-3) * c / (c @ c)          # dh_sw/dt = 1e-3 at the start
+    g = np.zeros(8)
+    D.foot_height_gradient(x, p, g)
+    x[:4] -= (D.foot_height(x, p) - h0) * g[:4] / (g[:4] @ g[:4])
+    r = Walker(preset.params).step(x)
+    assert r.status == "scuff", r.reason
+    assert r.period < 0.01

@@ -91,7 +91,6 @@ def cmd_fixed_point(args) -> int:
 
 
 def cmd_step(args) -> int:
-    from .gait import solve_gait  # noqa: F401  (parameters validated the same way)
     from .stepmap import Walker
     pre = get_preset(args.preset)
     with warnings.catch_warnings():
@@ -199,10 +198,10 @@ def _pair(text: str, what: str) -> tuple[float, float]:
 def cmd_basin_slice(args) -> int:
     from .basin import slice_grid
     from .figures import plot_basin_slice
+    range_a, range_b = _pair(args.range_a, "--range-a"), _pair(args.range_b, "--range-b")
     params, x_star, fp = _gait_params_state(args)
     try:
-        res = slice_grid(x_star, params, args.a, _pair(args.range_a, "--range-a"), args.n_a,
-                         args.b, _pair(args.range_b, "--range-b"), args.n_b,
+        res = slice_grid(x_star, params, args.a, range_a, args.n_a, args.b, range_b, args.n_b,
                          n_steps=args.steps, conv_tol=args.conv_tol, options=_options(args),
                          threads=args.threads, progress=not args.quiet)
     except ValueError as exc:

@@ -2,9 +2,14 @@
 
 A gait known at parameters p0 is followed along the straight line
 p(s) = p0 + s (p1 - p0), s in [0, 1], each fixed point warm-started from a
-secant prediction of the previous two; the step in s grows after successes and
-halves after failures.  A step that cannot be made even at ``min_ds`` ends the
-path: a fold (the branch turns back), a fall, or a gait that disappears.
+secant prediction of the previous two; the step in s grows after successes
+(never beyond ``max_rel_step`` of relative parameter change) and halves after
+failures.  Guards against jumping to another branch: a corrector that lands
+far from its prediction (more than half the predicted increment) is rejected
+and retried with a smaller step, and a sign change of det(J - I) between
+consecutive gaits (a real eigenvalue crossing +1: a fold or a branch point)
+ends the path.  A step that cannot be made even at ``min_ds`` ends the path
+too: a fold, a fall, or a gait that disappears.
 """
 
 from __future__ import annotations
@@ -73,7 +78,8 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
     if total == 0.0:
         return ContinuationResult(fp0, p0, 1.0, 0, "ok", "target equals start",
                                   [(0.0, fp0.state, fp0.max_abs_eigenvalue)])
-    ds = min(1.0, max_rel_step / total)
+    ds_max = min(1.0, max_rel_step / total)
+    ds = ds_max
     s = 0.0
     hist = [(0.0, fp0.state)]
     path = [(0.0, fp0.state, fp0.max_abs_eigenvalue)]
@@ -88,7 +94,8 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
                                       f"continuation step limit {max_steps} reached at s={s:.4g}",
                                       path)
         s_try = min(1.0, s + ds)
-        if len(hist) >= 2:
+        secant = len(hist) >= 2
+        if secant:
             (sa, xa), (sb, xb) = hist[-2], hist[-1]
             guess = xb + (xb - xa) * (s_try - sb) / (sb - sa)
         else:
@@ -103,7 +110,22 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
                                       max_iter=12)
             if not fp_try.success:
                 last_reason = fp_try.reason
+        if fp_try is not None and fp_try.success and secant:
+            moved = float(np.max(np.abs(fp_try.state - guess)))
+            predicted = float(np.max(np.abs(guess - hist[-1][1])))
+            if moved > 0.5 * predicted + 1e-8:
+                last_reason = (f"corrector moved {moved:.3g} from the prediction "
+                               f"(predicted step {predicted:.3g}): possible branch jump")
+                fp_try = None
         if fp_try is not None and fp_try.success:
+            d0 = np.linalg.det(fp.jacobian - np.eye(8))
+            d1 = np.linalg.det(fp_try.jacobian - np.eye(8))
+            if np.sign(d0) != np.sign(d1):
+                pr = path_parameters(p0, p1, s)
+                return ContinuationResult(
+                    fp, pr, s, steps, "not_reached",
+                    f"fold or branch point between s={s:.4g} and s={s_try:.4g}: a real "
+                    "eigenvalue crossed +1 (det(J - I) changed sign)", path)
             s = s_try
             fp = fp_try
             steps += 1
@@ -111,7 +133,7 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
             path.append((s, fp.state, fp.max_abs_eigenvalue))
             if progress is not None:
                 progress(s)
-            ds = min(ds * 1.5, 0.25)
+            ds = min(ds * 1.5, ds_max)
             continue
         ds *= 0.5
         if ds < min_ds:

@@ -7,6 +7,7 @@ the exact Jacobian, ``step_jacobian(x)``, both returning a result with
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -92,7 +93,10 @@ def fd_jacobian(model: StepMapModel, x: np.ndarray, h: float = DEFAULT_FD_STEP):
         rm = model.step(x - e, ground_tol=np.inf)
         if not (rp.success and rm.success):
             bad = rp if not rp.success else rm
-            return None, bad
+            sign = "+" if not rp.success else "-"
+            return None, dataclasses.replace(
+                bad, reason=f"central-difference neighbour x{sign}{h:g} e_{j} failed "
+                            f"({bad.status}): {bad.reason}")
         J[:, j] = (rp.state - rm.state) / (2 * h)
     return J, base
 

@@ -48,6 +48,8 @@ def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = N
     Jacobian drives the path; ``jacobian``='fd' makes the final Jacobian central
     differences).  Raises ParameterError for invalid parameters (before any
     computation); a lost gait is a status, not an exception.
+    ``guess`` replaces the preset's printed q* as the Newton start at the
+    preset's own parameters (where continuation starts), not at the target.
     """
     pre = get_preset(preset)
     with warnings.catch_warnings():

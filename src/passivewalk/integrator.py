@@ -53,6 +53,8 @@ STATUS_STEP_TOO_SMALL = 7
 STATUS_NONFINITE = 8
 STATUS_MAX_STEPS = 9
 STATUS_TENSILE_IMPULSE = 10
+STATUS_EVENT_FAILED = 11
+STATUS_IMPACT_FAILED = 12
 
 #: Indices into the ``info`` array filled by ``stance``.
 INFO_T, INFO_MIN_CLEAR, INFO_MIN_N, INFO_NFEV, INFO_NSTEPS, INFO_NREJ, INFO_T_FAIL, \
@@ -191,6 +193,16 @@ def _root_on_dense(Fd, y, p, which, s_lo, s_hi, g_lo, g_hi):
 
 
 @jit
+def _crossing_event(Fd, y, s_c, allow_scuff, xs):
+    """s_c, or 2.0 (no event) for a mid-swing scuff that ``allow_scuff`` lets pass."""
+    if allow_scuff:
+        _dense_eval(Fd, y, s_c, xs, N_STATE)
+        if xs[3] >= np.pi:
+            return 2.0
+    return s_c
+
+
+@jit
 def _initial_step(mode, y, f, p, rtol, atol, W):
     """Hairer's starting step-size heuristic (as in scipy's select_initial_step)."""
     n = y.shape[0]
@@ -290,6 +302,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
     nsteps = 0
     nrej = 0
     rejected = False
+    nonfinite_trial = False
     t_fail = 0.0
     while status == STATUS_MAX_TIME:
         if t >= t_max:
@@ -298,7 +311,8 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
             status = STATUS_MAX_STEPS
             break
         if h < 1e-12 * max(1.0, abs(t)):
-            status = STATUS_STEP_TOO_SMALL
+            status = STATUS_NONFINITE if nonfinite_trial else STATUS_STEP_TOO_SMALL
+            t_fail = t
             break
         h = min(h, t_max - t, h_max)
         _rk_step(mode, y, f, h, p, K, y_new, f_new, W, tmp)
@@ -306,6 +320,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         err = _error_norm(y, y_new, K, h, rtol, atol)
         if not np.isfinite(err):
             # Non-finite trial: shrink hard, the state itself is still finite.
+            nonfinite_trial = True
             h *= MIN_FACTOR
             nrej += 1
             rejected = True
@@ -320,6 +335,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         if rejected:
             fac = min(1.0, fac)
         rejected = False
+        nonfinite_trial = False
         nsteps += 1
         if not _all_finite(y_new):
             status = STATUS_NONFINITE
@@ -328,41 +344,67 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         g_new = foot_height(y_new, p)
         gd_new = foot_height_rate(y_new, p)
         # Interior extrema of h_sw within this step (dense output only when needed).
-        need_dense = (g_prev > 0.0 and g_new <= 0.0) or (gd_prev < 0.0 <= gd_new) \
-            or (gd_prev > 0.0 >= gd_new)
-        if need_dense:
+        # Crossings and extrema of h_sw inside this step.  The event is armed once the
+        # foot is above the ground, and from t = 0 when the start is on the ground to
+        # rounding (the caller checked that the foot starts moving up).  A dip below the
+        # ground that starts and ends inside the step shows as an interior minimum with
+        # h <= 0; the crossing is then on its descending side.
+        armed = g_prev > 0.0 or (nsteps == 1 and g_prev >= -1e-12)
+        crossing = armed and g_new <= 0.0
+        has_min = gd_prev < 0.0 <= gd_new
+        has_max = gd_prev > 0.0 >= gd_new
+        s_event = 2.0
+        if crossing or has_min or has_max:
             _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp)
             nfev += N_EXT - N_STAGES - 1
-        s_event = 2.0
-        if g_prev > 0.0 and g_new <= 0.0:
-            s_event = _root_on_dense(Fd, y, p, 0, 0.0, 1.0, g_prev, g_new)
-            if allow_scuff:
-                _dense_eval(Fd, y, s_event, xs, N_STATE)
-                if xs[3] >= np.pi:
-                    s_event = 2.0
-        if gd_prev < 0.0 <= gd_new:
-            s_m = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
-            if s_m < s_event:
-                min_clear = min(min_clear, _dense_h(Fd, y, s_m, p, 0))
-        if gd_prev > 0.0 >= gd_new:
-            s_m = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
-            if s_m < s_event:
-                max_h = max(max_h, _dense_h(Fd, y, s_m, p, 0))
+            if has_min:
+                s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
+                h_x = _dense_h(Fd, y, s_x, p, 0)
+                min_clear = min(min_clear, h_x)
+                if h_x <= 0.0 and g_prev > 0.0:
+                    s_c = _root_on_dense(Fd, y, p, 0, 0.0, s_x, g_prev, h_x)
+                    s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
+            elif has_max:
+                s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
+                h_x = _dense_h(Fd, y, s_x, p, 0)
+                max_h = max(max_h, h_x)
+                if g_new <= 0.0 and h_x > 0.0:
+                    s_c = _root_on_dense(Fd, y, p, 0, s_x, 1.0, h_x, g_new)
+                    s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
+                elif g_new <= 0.0 and armed:
+                    # Started on the ground and never rose above it: it touches at once.
+                    s_event = _crossing_event(Fd, y, s_x, allow_scuff, xs)
+            elif crossing and g_prev > 0.0:
+                s_c = _root_on_dense(Fd, y, p, 0, 0.0, 1.0, g_prev, g_new)
+                s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
         if s_event <= 1.0:
-            # Polish: recompute the state at the event by a fresh step from y, and
-            # correct the event time by Newton on h_sw.
+            # Polish: recompute the state at the event by a fresh step from y (no larger
+            # than the accepted one), and correct the event time by Newton on h_sw.
             dt = s_event * h
-            for _it in range(4):
+            dt_used = dt
+            ge = 1.0
+            for _it in range(8):
                 _rk_step(mode, y, f, dt, p, K, y_event, f_event, W, tmp)
                 nfev += N_STAGES
+                dt_used = dt
                 ge = foot_height(y_event, p)
                 gde = foot_height_rate(y_event, p)
-                if abs(ge) <= 1e-14 or gde == 0.0:
+                if abs(ge) <= 1e-14 or not (gde < 0.0):
                     break
-                dt -= ge / gde
-            t = t + dt
+                dt = min(max(dt - ge / gde, 0.0), h)
+            t_ev = t + dt_used
+            if not (abs(ge) <= 1e-12):
+                status = STATUS_EVENT_FAILED
+                t_fail = t_ev
+                t = t_ev
+                break
+            t = t_ev
             mn = normal_force(y_event, f_event, p)
             min_n = min(min_n, mn)
+            if not (mn > 0.0):
+                status = STATUS_LIFTOFF
+                t_fail = t
+                break
             status = STATUS_OK
             break
         t += h

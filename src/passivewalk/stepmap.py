@@ -37,6 +37,8 @@ STATUS_NAMES = {
     I.STATUS_NONFINITE: "nonfinite",
     I.STATUS_MAX_STEPS: "max_steps",
     I.STATUS_TENSILE_IMPULSE: "tensile_impulse",
+    I.STATUS_EVENT_FAILED: "event_location_failed",
+    I.STATUS_IMPACT_FAILED: "impact_failed",
 }
 
 # Extra info slots written by the step kernels after the stance phase's.
@@ -116,12 +118,13 @@ def _post_impact(y_event, p, x_out, info):
     x_pre = y_event[0:N_STATE]
     info[INFO_TH_SW] = x_pre[3]
     if x_pre[3] >= np.pi:
-        # Swing foot reaches the ground while not ahead of the stance leg.
+        # Swing foot reaches the ground while not ahead of the stance leg: it touches.
+        info[I.INFO_MIN_CLEAR] = min(info[I.INFO_MIN_CLEAR], 0.0)
         return I.STATUS_SCUFF
     impact_map(x_pre, p, x_out)
     for i in range(N_STATE):
         if not np.isfinite(x_out[i]):
-            return I.STATUS_NONFINITE
+            return I.STATUS_IMPACT_FAILED
     hd = foot_height_rate(x_out, p)
     imp = normal_impulse(x_pre, x_out, p)
     info[INFO_HD_POST] = hd
@@ -244,7 +247,9 @@ def iterate_batch(X, p, n_steps, x_star, conv_tol, rtol, atol, t_max, max_steps,
 
     Stops a row early when its distance (max norm) to x_star is below conv_tol
     (status OK, steps_taken = steps to converge) or when a step fails (its
-    status).  Rows still walking after n_steps get status -1.
+    status).  Rows still walking after n_steps get status -1.  X_final holds the
+    last state reached: for a failed row, the state the failing step started
+    from (so the caller can rerun that step for its reason).
     """
     m = X.shape[0]
     for k in nb.prange(m):
@@ -343,9 +348,13 @@ def _reason(status: int, info: np.ndarray, opts: Options, ground_tol: float) -> 
     if status == I.STATUS_TENSILE_IMPULSE:
         return f"heelstrike impulse would pull the foot down (normal impulse {info[INFO_IMPULSE]:.3g})"
     if status == I.STATUS_STEP_TOO_SMALL:
-        return f"integrator error control failed: step size underflow at t={t:.4g}"
+        return f"integrator error control failed: step size underflow at t={tf:.4g}"
     if status == I.STATUS_NONFINITE:
-        return f"state became non-finite at t={tf:.4g}"
+        return f"dynamics became non-finite at t={tf:.4g} (no finite step size)"
+    if status == I.STATUS_EVENT_FAILED:
+        return f"heelstrike location did not converge near t={tf:.4g}"
+    if status == I.STATUS_IMPACT_FAILED:
+        return f"heelstrike impact equations singular or non-finite at t={t:.4g}"
     if status == I.STATUS_MAX_STEPS:
         return f"integrator step limit {opts.max_steps} reached at t={t:.4g}"
     return f"status {status}"
