@@ -1,0 +1,23 @@
+# CI study: tiny, finishes in seconds.  Its aggregated results are compared
+# with .test/expected/*.csv by tests/test_workflow.py.
+studies:
+  paper:
+    description: the published gait of Coleman et al. (2001)
+    seed:
+      preset: coleman2001
+  tiny:
+    description: 3 x 3 slope x hip width; the W = 0.24 row is past a fold (not_reached)
+    seed:
+      preset: coleman2001
+    grid:
+      - {param: alpha, start: 0.066, stop: 0.074, count: 3}
+      - {param: W, start: 0.24, stop: 0.42, count: 3}
+basins:
+  paper_tiny:
+    description: 5 x 5 bank x bank-rate slice of the paper's gait
+    study: paper
+    a: {coord: psi, start: -0.005, stop: 0.005, count: 5}
+    b: {coord: dpsi, start: -0.02, stop: 0.02, count: 5}
+    n_steps: 60
+reproduce: [paper]
+figures: true

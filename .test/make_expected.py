@@ -1,0 +1,42 @@
+"""Regenerate .test/expected/*.csv from a fresh run of the CI study
+(studies: <study>.csv; basin slices: basin_<name>.csv).
+
+    python .test/make_expected.py            # runs snakemake in a temporary directory
+
+Only needed when the numbers are meant to change (a solver change); review
+the diff (`git diff .test/expected`) before committing.  The files are
+produced by the code, never edited by hand; tests/test_workflow.py compares
+every run of the CI study with them (rows sorted by study, col, row; floats
+to 1e-9; the wall-clock column `seconds` is not stored).
+"""
+
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from passivewalk.dataset import read_table, to_csv
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+
+def main() -> int:
+    with tempfile.TemporaryDirectory() as tmp:
+        shutil.copytree(HERE / "config", Path(tmp) / "config")
+        subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+                        "--directory", tmp, "--cores", "2", "--quiet"], check=True)
+        out = HERE / "expected"
+        out.mkdir(exist_ok=True)
+        for f in sorted((Path(tmp) / "results" / "studies").glob("*.parquet")):
+            dest = to_csv(read_table(f), out / f"{f.stem}.csv")
+            print(f"wrote {dest.relative_to(ROOT)}")
+        for f in sorted((Path(tmp) / "results" / "basins").glob("*.parquet")):
+            dest = to_csv(read_table(f), out / f"basin_{f.stem}.csv")
+            print(f"wrote {dest.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

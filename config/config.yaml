@@ -1,0 +1,47 @@
+# The default study: `snakemake --cores 2` runs it (docs/workflow.md).
+#
+# A study names a seed gait (a preset, optionally with parameters changed) and,
+# optionally, a grid over two of the 13 parameters: alpha, W, R1, R2, Xcm, Ycm,
+# Zcm, Ixx, Iyy, Izz, Ixy, Ixz, Iyz (non-dimensional: m = l = g = 1; alpha in rad).
+# The first grid axis is continued from the seed (the spine), the second from
+# each spine point (one job per column).  Values: linspace(start, stop, count).
+
+solver:            # tolerances (these are the defaults)
+  rtol: 1.0e-12    # integration, relative
+  atol: 1.0e-12    # integration, absolute
+  newton_tol: 1.0e-12   # max |P(q) - q| of a fixed point
+  max_rel_step: 0.02    # continuation: largest relative first step
+  min_ds: 1.0e-4        # continuation: smallest path step before giving up
+
+studies:
+  paper:
+    description: the published gait of Coleman, Garcia, Mombaur & Ruina (2001)
+    seed:
+      preset: coleman2001
+
+  alpha_W:
+    description: slope x hip width around the paper's gait
+    seed:
+      preset: coleman2001
+    grid:
+      - {param: alpha, start: 0.02, stop: 0.10, count: 41}
+      - {param: W, start: 0.25, stop: 0.65, count: 41}
+
+  alpha_R1:
+    description: slope x foot radius around the paper's gait
+    seed:
+      preset: coleman2001
+    grid:
+      - {param: alpha, start: 0.02, stop: 0.10, count: 41}
+      - {param: R1, start: 0.0, stop: 0.30, count: 41}
+
+basins:              # basin slices of a study's seed gait (passivewalk.basin)
+  paper_psi_dpsi:
+    description: bank x bank-rate perturbations of the paper's gait
+    study: paper
+    a: {coord: psi, start: -0.005, stop: 0.005, count: 41}    # rad
+    b: {coord: dpsi, start: -0.02, stop: 0.02, count: 41}     # rad / sqrt(l/g)
+    n_steps: 80
+
+reproduce: [paper]   # compared with the published q*, period and max|lambda|
+figures: true        # a stability map per grid study, a figure per basin slice (PNG)

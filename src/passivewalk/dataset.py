@@ -1,0 +1,453 @@
+"""The gait dataset on disk: Parquet schema, metadata, atomic writes, reading back.
+
+This module is the IO layer of the study pipeline (:mod:`passivewalk.study`); it
+knows columns, files and metadata, nothing of the physics or of Snakemake.
+
+Layout (hive partitioning on integer keys, never floats in paths)::
+
+    results/dataset/study=<name>/col=<i>/part-0.parquet   one file per column job
+    results/studies/<name>.parquet                          one sorted file per study
+
+Following the hive convention, the partition keys ``study`` and ``col`` are not
+stored inside the part files (readers add them from the path, see
+:func:`open_dataset`); the aggregate files and the intermediate seed and spine
+files carry them as ordinary columns.
+
+Every row is one gait (one grid point).  Units: the model is non-dimensional
+with leg mass m, leg length l and gravity g set to 1; times are in units of
+sqrt(l/g), lengths in l, angles in radians, forces in m g, inertias in m l^2.
+:data:`COLUMNS` lists every column with its unit and meaning; they are also
+stored as Arrow field metadata (``unit``, ``description``).
+
+Each file's schema metadata holds one JSON object under the key
+``passivewalk`` (:data:`METADATA_KEY`): format version, kind of file, study name,
+config hash, the study's configuration, tolerances, package version, a hash of
+the solver's source code and, when available, the git commit.  It contains no
+timestamps, so identical computations give identical files' content.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.dataset as pads
+import pyarrow.parquet as pq
+
+from .parameters import PARAM_NAMES
+
+__all__ = [
+    "FORMAT_VERSION", "METADATA_KEY", "STATE_NAMES", "N_EIG", "Column", "COLUMNS",
+    "PARTITION_COLUMNS", "DETERMINISTIC_EXCLUDE", "column_names", "arrow_schema",
+    "records_to_table", "table_from_frame", "write_table_atomic", "read_table", "read_metadata",
+    "open_dataset", "part_path", "git_info", "canonical_json", "config_hash",
+    "tables_equal", "compare_tables", "to_csv", "read_csv",
+]
+
+#: Version of the file layout and columns; bump when they change.
+FORMAT_VERSION = 1
+#: Schema-metadata key of the JSON provenance object.
+METADATA_KEY = b"passivewalk"
+#: State components q* (post-heelstrike, paper's order).
+STATE_NAMES = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st", "dtheta_sw")
+#: Number of eigenvalues of the 8 x 8 step-map Jacobian.
+N_EIG = 8
+#: Hive partition keys of the dataset directory (not stored in part files).
+PARTITION_COLUMNS = ("study", "col")
+#: Columns that legitimately differ between identical computations (wall clock).
+DETERMINISTIC_EXCLUDE = ("seconds",)
+
+_LENGTH = "l (leg length)"
+_INERTIA = "m l^2"
+_TIME = "sqrt(l/g)"
+_RATE = "rad / sqrt(l/g)"
+
+_PARAM_UNITS = {
+    "alpha": ("rad", "slope angle (walker goes downhill in +x)"),
+    "W": (_LENGTH, "hip width: distance between the legs' hip points along the hinge"),
+    "R1": (_LENGTH, "disc-foot radius"),
+    "R2": (_LENGTH, "torus tube radius (only 0 is modelled)"),
+    "Xcm": (_LENGTH, "left leg's centre of mass, body x (forward)"),
+    "Ycm": (_LENGTH, "left leg's centre of mass, body y (left)"),
+    "Zcm": (_LENGTH, "left leg's centre of mass, body z (up the leg)"),
+    "Ixx": (_INERTIA, "left leg's inertia tensor about its centre of mass, xx"),
+    "Iyy": (_INERTIA, "left leg's inertia tensor, yy"),
+    "Izz": (_INERTIA, "left leg's inertia tensor, zz"),
+    "Ixy": (_INERTIA, "left leg's inertia tensor, xy"),
+    "Ixz": (_INERTIA, "left leg's inertia tensor, xz"),
+    "Iyz": (_INERTIA, "left leg's inertia tensor, yz"),
+}
+_STATE_UNITS = {
+    "phi": ("rad", "q*: heading of the stance leg, R_A = Rz(phi) Rx(psi) Ry(theta_st)"),
+    "psi": ("rad", "q*: bank of the stance leg"),
+    "theta_st": ("rad", "q*: pitch of the stance leg (positive: tilted forward)"),
+    "theta_sw": ("rad", "q*: swing leg relative to the stance leg, R_B = R_A Ry(theta_sw - pi) "
+                 "(pi: legs parallel)"),
+    "dphi": (_RATE, "q*: heading rate"),
+    "dpsi": (_RATE, "q*: bank rate"),
+    "dtheta_st": (_RATE, "q*: stance-leg pitch rate"),
+    "dtheta_sw": (_RATE, "q*: rate of theta_sw"),
+}
+
+
+@dataclass(frozen=True)
+class Column:
+    """One dataset column: name, Arrow type, unit ('' when dimensionless) and meaning."""
+
+    name: str
+    type: pa.DataType
+    unit: str
+    description: str
+    nullable: bool = True
+
+
+def _columns() -> tuple[Column, ...]:
+    cols = [
+        Column("study", pa.string(), "", "study name (key under `studies:` in the config)",
+               nullable=False),
+        Column("col", pa.int32(), "",
+               "grid index along the study's first grid parameter, 0-based (hive key col=<col>); "
+               "null for the seed"),
+        Column("row", pa.int32(), "",
+               "grid index along the study's second grid parameter, 0-based; null for the seed "
+               "and the spine"),
+    ]
+    cols += [Column(n, pa.float64(), *_PARAM_UNITS[n], nullable=False) for n in PARAM_NAMES]
+    cols += [Column(n, pa.float64(), *_STATE_UNITS[n]) for n in STATE_NAMES]
+    cols.append(Column("period", pa.float64(), _TIME, "step period tau* (stance duration)"))
+    cols.append(Column("max_abs_eigenvalue", pa.float64(), "",
+                       "largest eigenvalue modulus of the step-map Jacobian at q*"))
+    for k in range(N_EIG):
+        cols.append(Column(f"eig_abs_{k}", pa.float64(), "",
+                           f"modulus of eigenvalue {k} (sorted by modulus, largest first; "
+                           "conjugate pairs with Im >= 0 first)"))
+    for k in range(N_EIG):
+        cols.append(Column(f"eig_re_{k}", pa.float64(), "", f"real part of eigenvalue {k}"))
+    for k in range(N_EIG):
+        cols.append(Column(f"eig_im_{k}", pa.float64(), "", f"imaginary part of eigenvalue {k}"))
+    cols += [
+        Column("stable", pa.bool_(), "",
+               "status ok and max|lambda| < 1 and min_clearance > 0 and min_normal_force > 0",
+               nullable=False),
+        Column("min_clearance", pa.float64(), _LENGTH,
+               "least swing-foot clearance over the step (interior minimum of its height)"),
+        Column("min_normal_force", pa.float64(), "m g",
+               "least normal force on the stance foot over the step"),
+        Column("residual", pa.float64(), "", "max |P(q*) - q*| of the fixed point"),
+        Column("status", pa.string(), "",
+               "ok | not_reached | invalid_parameters | not_converged | a step-map failure",
+               nullable=False),
+        Column("reason", pa.string(), "", "why, in words", nullable=False),
+        Column("iterations", pa.int32(), "", "Newton iterations of the final fixed-point solve",
+               nullable=False),
+        Column("continuation_steps", pa.int32(), "",
+               "continuation steps from the previous gait of the branch", nullable=False),
+        Column("seconds", pa.float64(), "s (wall clock)",
+               "time spent on this gait (not reproducible; excluded from comparisons)",
+               nullable=False),
+    ]
+    return tuple(cols)
+
+
+#: Every column, in file order.
+COLUMNS: tuple[Column, ...] = _columns()
+_BY_NAME = {c.name: c for c in COLUMNS}
+
+
+def column_names(*, partitioned: bool = False) -> list[str]:
+    """Column names in file order; ``partitioned`` drops the hive keys (part files)."""
+    return [c.name for c in COLUMNS if not (partitioned and c.name in PARTITION_COLUMNS)]
+
+
+def arrow_schema(metadata: Mapping[str, Any] | None = None, *,
+                 partitioned: bool = False) -> pa.Schema:
+    """The Arrow schema (with field units/descriptions and, optionally, provenance)."""
+    fields = [pa.field(c.name, c.type, nullable=c.nullable,
+                       metadata={"unit": c.unit, "description": c.description})
+              for c in COLUMNS if not (partitioned and c.name in PARTITION_COLUMNS)]
+    md = {METADATA_KEY: canonical_json(metadata).encode()} if metadata is not None else None
+    return pa.schema(fields, metadata=md)
+
+
+def _clean(value: Any, col: Column) -> Any:
+    """Python value for Arrow: non-finite floats and missing values become null."""
+    if value is None:
+        return None
+    if pa.types.is_floating(col.type):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if pa.types.is_integer(col.type):
+        return int(value)
+    if pa.types.is_boolean(col.type):
+        return bool(value)
+    return str(value)
+
+
+def records_to_table(records: Sequence[Mapping[str, Any]], metadata: Mapping[str, Any] | None,
+                     *, partitioned: bool = False) -> pa.Table:
+    """Arrow table from row dicts (keys: column names; missing optional keys -> null).
+
+    NaN and infinities become null, so "no value" has one representation.
+    Unknown keys are an error (a typo would otherwise vanish silently).
+    """
+    schema = arrow_schema(metadata, partitioned=partitioned)
+    names = set(schema.names)
+    for rec in records:
+        extra = set(rec) - names - (set(PARTITION_COLUMNS) if partitioned else set())
+        if extra:
+            raise KeyError(f"unknown dataset column(s): {sorted(extra)}")
+    arrays = []
+    for field in schema:
+        col = _BY_NAME[field.name]
+        values = [_clean(rec.get(field.name), col) for rec in records]
+        if not col.nullable and any(v is None for v in values):
+            raise ValueError(f"column {field.name!r} must not be null")
+        arrays.append(pa.array(values, type=field.type))
+    return pa.Table.from_arrays(arrays, schema=schema)
+
+
+def table_from_frame(frame, metadata: Mapping[str, Any] | None) -> pa.Table:
+    """Arrow table of any pandas DataFrame (e.g. a basin slice) with the provenance
+    JSON under :data:`METADATA_KEY`; categorical columns become plain strings."""
+    import pandas as pd
+    frame = frame.copy()
+    for c in frame.columns:
+        if isinstance(frame[c].dtype, pd.CategoricalDtype):
+            frame[c] = frame[c].astype(str)
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    md = {METADATA_KEY: canonical_json(metadata).encode()} if metadata is not None else {}
+    return table.replace_schema_metadata(md)
+
+
+def _tmp_name(path: Path) -> Path:
+    # Hidden (leading dot) and not ending in .parquet: pyarrow.dataset ignores
+    # files starting with '.', and '*.parquet' globs (duckdb) do not match.
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
+
+
+def write_table_atomic(table: pa.Table, path: str | os.PathLike) -> Path:
+    """Write ``table`` to ``path`` atomically: a temporary file in the same
+    directory, flushed and fsynced, then renamed over ``path``.
+
+    A reader (or a rerun after a kill) sees either no file or the complete one,
+    never a partial file.  Stale temporary files of earlier, killed writers in
+    that directory are removed first.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for stale in path.parent.glob(f".{path.name}.*.tmp"):
+        try:
+            stale.unlink()
+        except FileNotFoundError:
+            pass
+    tmp = _tmp_name(path)
+    try:
+        with open(tmp, "wb") as fh:
+            pq.write_table(table, fh, compression="zstd")
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            tmp.unlink()
+        except FileNotFoundError:
+            pass
+        raise
+    try:  # make the rename itself durable
+        dfd = os.open(path.parent, os.O_RDONLY)
+        try:
+            os.fsync(dfd)
+        finally:
+            os.close(dfd)
+    except OSError:
+        pass
+    return path
+
+
+def read_table(path: str | os.PathLike) -> pa.Table:
+    """One Parquet file as an Arrow table (schema metadata kept)."""
+    return pq.read_table(path)
+
+
+def read_metadata(path_or_table: str | os.PathLike | pa.Table | pa.Schema) -> dict:
+    """The provenance JSON object of a file (or table/schema); {} if there is none."""
+    if isinstance(path_or_table, pa.Table):
+        schema = path_or_table.schema
+    elif isinstance(path_or_table, pa.Schema):
+        schema = path_or_table
+    else:
+        schema = pq.read_schema(path_or_table)
+    raw = (schema.metadata or {}).get(METADATA_KEY)
+    return json.loads(raw) if raw else {}
+
+
+def open_dataset(root: str | os.PathLike = "results/dataset") -> pads.Dataset:
+    """The hive-partitioned dataset under ``root`` as a pyarrow Dataset.
+
+    ``study`` (string) and ``col`` (int32) come from the paths; hidden and
+    temporary files are ignored.  Example::
+
+        import pyarrow.dataset as ds
+        d = open_dataset("results/dataset")
+        d.to_table(filter=(ds.field("study") == "alpha_W") & ds.field("stable"))
+    """
+    part = pads.partitioning(pa.schema([("study", pa.string()), ("col", pa.int32())]),
+                             flavor="hive")
+    return pads.dataset(str(root), format="parquet", partitioning=part,
+                        ignore_prefixes=[".", "_"])
+
+
+def part_path(root: str | os.PathLike, study: str, col: int) -> Path:
+    """Path of one column job's file: ``root/study=<study>/col=<col>/part-0.parquet``."""
+    if not isinstance(col, (int, np.integer)) or isinstance(col, bool):
+        raise TypeError(f"col must be an integer, got {col!r}")
+    return Path(root) / f"study={study}" / f"col={int(col)}" / "part-0.parquet"
+
+
+def git_info(path: str | os.PathLike | None = None) -> dict[str, Any]:
+    """{'git_commit': sha or None, 'git_dirty': bool or None} of the repository
+    holding ``path`` (default: this package's source directory)."""
+    where = Path(path) if path is not None else Path(__file__).resolve().parent
+    try:
+        sha = subprocess.run(["git", "-C", str(where), "rev-parse", "HEAD"],
+                             capture_output=True, text=True, timeout=10)
+        if sha.returncode != 0:
+            return {"git_commit": None, "git_dirty": None}
+        st = subprocess.run(["git", "-C", str(where), "status", "--porcelain",
+                             "--untracked-files=no"], capture_output=True, text=True, timeout=20)
+        dirty = bool(st.stdout.strip()) if st.returncode == 0 else None
+        return {"git_commit": sha.stdout.strip(), "git_dirty": dirty}
+    except (OSError, subprocess.SubprocessError):
+        return {"git_commit": None, "git_dirty": None}
+
+
+def canonical_json(obj: Any) -> str:
+    """Deterministic JSON (sorted keys, no spaces, floats by repr)."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def config_hash(obj: Any) -> str:
+    """sha256 (hex) of :func:`canonical_json` of ``obj``."""
+    return hashlib.sha256(canonical_json(obj).encode()).hexdigest()
+
+
+# --- comparisons ---------------------------------------------------------------
+
+def _frame(table):
+    import pandas as pd
+    if isinstance(table, pa.Table):
+        return table.to_pandas()
+    if isinstance(table, pd.DataFrame):
+        return table
+    raise TypeError(f"expected a pyarrow Table or pandas DataFrame, got {type(table)}")
+
+
+def compare_tables(actual, expected, *, tol: float = 1e-9,
+                   keys: Sequence[str] = ("study", "col", "row"),
+                   exclude: Iterable[str] = DETERMINISTIC_EXCLUDE) -> list[str]:
+    """Logical comparison of two gait tables; returns a list of differences ([] if equal).
+
+    Rows are matched after sorting by ``keys``; float columns agree when
+    |a - b| <= tol * max(1, |a|, |b|) or both are missing; other columns must
+    be equal (a null equals an empty string: CSV cannot tell them apart).
+    Columns in ``exclude`` (wall-clock time) are ignored.
+    """
+    import pandas as pd
+    a, e = _frame(actual), _frame(expected)
+    exclude = set(exclude)
+    problems: list[str] = []
+    ca, ce = [c for c in a.columns if c not in exclude], [c for c in e.columns if c not in exclude]
+    if set(ca) != set(ce):
+        problems.append(f"columns differ: only in actual {sorted(set(ca) - set(ce))}, "
+                        f"only in expected {sorted(set(ce) - set(ca))}")
+        return problems
+    if len(a) != len(e):
+        problems.append(f"row counts differ: {len(a)} vs {len(e)}")
+        return problems
+    ks = [k for k in keys if k in ca]
+    a = a.sort_values(ks, kind="mergesort").reset_index(drop=True) if ks else a
+    e = e.sort_values(ks, kind="mergesort").reset_index(drop=True) if ks else e
+    for c in ce:
+        x, y = a[c], e[c]
+        if pd.api.types.is_float_dtype(x) or pd.api.types.is_float_dtype(y):
+            xv = pd.to_numeric(x, errors="coerce").to_numpy(dtype=float, na_value=np.nan)
+            yv = pd.to_numeric(y, errors="coerce").to_numpy(dtype=float, na_value=np.nan)
+            nx, ny = np.isnan(xv), np.isnan(yv)
+            scale = np.maximum(1.0, np.maximum(np.abs(np.nan_to_num(xv)),
+                                               np.abs(np.nan_to_num(yv))))
+            bad = (nx != ny) | (~nx & ~ny & (np.abs(np.nan_to_num(xv) - np.nan_to_num(yv))
+                                             > tol * scale))
+        else:
+            xs = x.astype(object).where(x.notna(), None).tolist()
+            ys = y.astype(object).where(y.notna(), None).tolist()
+            bad = np.array([_norm(p) != _norm(q) for p, q in zip(xs, ys)], dtype=bool)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            where = ", ".join(f"{kk}={a.loc[k, kk]}" for kk in ks)
+            problems.append(f"column {c!r}: {int(bad.sum())} row(s) differ, first at "
+                            f"[{where}]: {a.loc[k, c]!r} vs {e.loc[k, c]!r}")
+    return problems
+
+
+def _norm(v):
+    if v is None:
+        return ""        # CSV cannot tell a null string from an empty one
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    return v
+
+
+def tables_equal(a: pa.Table, b: pa.Table, *,
+                 exclude: Iterable[str] = DETERMINISTIC_EXCLUDE) -> bool:
+    """Exact equality of two tables' content, ignoring ``exclude`` columns."""
+    exclude = set(exclude)
+    keep_a = [n for n in a.schema.names if n not in exclude]
+    keep_b = [n for n in b.schema.names if n not in exclude]
+    if keep_a != keep_b:
+        return False
+    return a.select(keep_a).replace_schema_metadata(None).equals(
+        b.select(keep_b).replace_schema_metadata(None))
+
+
+def to_csv(table: pa.Table, path: str | os.PathLike, *,
+           exclude: Iterable[str] = DETERMINISTIC_EXCLUDE) -> Path:
+    """Write a table as CSV with round-trip float precision (for committed
+    expected results); ``exclude`` columns are left out."""
+    exclude = set(exclude)
+    df = _frame(table)
+    df = df[[c for c in df.columns if c not in exclude]]
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    df.to_csv(path, index=False, float_format="%.17g", lineterminator="\n")
+    return path
+
+
+def read_csv(path: str | os.PathLike):
+    """Read a CSV written by :func:`to_csv` as a pandas DataFrame with the
+    dataset's column types (nullable integers, booleans, strings)."""
+    import pandas as pd
+    df = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    for c in df.columns:
+        col = _BY_NAME.get(c)
+        if col is None:
+            continue
+        if pa.types.is_floating(col.type):
+            df[c] = df[c].astype(float)
+        elif pa.types.is_integer(col.type):
+            df[c] = df[c].astype("Int64")
+        elif pa.types.is_boolean(col.type):
+            df[c] = df[c].map(lambda v: {"True": True, "False": False, True: True,
+                                         False: False}[v])
+        else:
+            df[c] = df[c].astype(object)
+    return df

@@ -1,0 +1,1037 @@
+"""Parameter studies: a seed gait, a spine and grid columns of continued gaits.
+
+A *study* names a seed gait (a preset, optionally with some parameters
+changed) and, optionally, a 2-D grid over two of the 13 parameters (each axis:
+``start``, ``stop``, ``count``; values ``numpy.linspace(start, stop, count)``).
+The computation fans out as independent jobs:
+
+1. **seed** -- Newton from the preset's printed q*; with changes, continuation
+   from the preset to the seed's parameters.
+2. **spine** -- from the seed, continuation along the first grid parameter to
+   every grid value of it (second parameter held at the seed's value), outwards
+   in both directions.  One row per first-axis index ``col``.
+3. **columns** -- one job per ``col``: from the spine point, continuation along
+   the second parameter to every grid value of it, outwards in both directions.
+   One row per grid point (``col``, ``row``).
+
+Along a branch each gait is the start of the next continuation.  A lost
+continuation (fold, fall, parameters leaving the valid set) ends the branch:
+that point and every later one on it are rows with status ``not_reached``
+(``invalid_parameters`` where the parameters themselves are invalid) and the
+reason; the job still succeeds.  A study without a grid is its seed alone (one
+row, ``col`` = ``row`` = 0).
+
+All quantities are non-dimensional (m = l = g = 1): see :mod:`passivewalk.dataset`
+for the columns and units.  This module does no Snakemake-specific work; the
+``run_*`` functions are the entry points of the workflow's thin scripts.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import hashlib
+import json
+import logging
+import math
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from . import __version__
+from .continuation import continue_gait
+from .dataset import (N_EIG, STATE_NAMES, compare_tables, config_hash,
+                      git_info, read_metadata, read_table, records_to_table,
+                      write_table_atomic)
+from .fixedpoint import FixedPointResult, find_fixed_point
+from .parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters, ParameterWarning,
+                         get_preset)
+from .stepmap import Options, Walker, thread_count
+
+__all__ = [
+    "StudyConfigError", "SolverSettings", "Axis", "Seed", "Study", "Target", "load_studies",
+    "reproduce_studies", "code_fingerprint", "solve_seed", "solve_spine", "solve_column",
+    "follow_branch", "aggregate_records", "reproduction_rows", "warm_cache",
+    "study_metadata", "job_logging", "run_warm_cache", "run_seed", "run_spine",
+    "run_column", "run_aggregate", "run_reproduction", "run_stability_map",
+    "plot_stability_map", "SLICE_COORDS", "SliceAxis", "BasinSpec", "load_basins",
+    "solve_basin", "run_basin_slice", "run_basin_figure",
+]
+
+log = logging.getLogger("passivewalk.study")
+
+#: Modules whose code determines the numbers in the dataset (their source hash
+#: is recorded in the metadata and drives the workflow's cache-warming rule).
+CORE_MODULES = ("_generated", "dynamics", "integrator", "impact", "stepmap", "fixedpoint",
+                "continuation", "parameters", "gait", "study", "dataset")
+
+_NAME_CHARS = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-")
+
+
+class StudyConfigError(ValueError):
+    """A study configuration that cannot run; the message names the offending key."""
+
+
+# --- configuration --------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Tolerances of every solve in a study.
+
+    rtol, atol, t_max, max_steps, hip_min, ground_tol : step-map options
+        (:class:`passivewalk.stepmap.Options`; t_max in sqrt(l/g), hip_min and
+        ground_tol in l).
+    newton_tol : max |P(q) - q| accepted as a fixed point.
+    max_rel_step, min_ds : continuation's largest relative first step and
+        smallest path step (:func:`passivewalk.continuation.continue_gait`).
+    """
+
+    rtol: float = 1e-12
+    atol: float = 1e-12
+    t_max: float = 5.0
+    max_steps: int = 20000
+    hip_min: float = 0.5
+    ground_tol: float = 1e-6
+    newton_tol: float = 1e-12
+    max_rel_step: float = 0.02
+    min_ds: float = 1e-4
+
+    def __post_init__(self) -> None:
+        for name in ("newton_tol", "max_rel_step", "min_ds"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool)
+                    and math.isfinite(v) and v > 0):
+                raise StudyConfigError(f"solver.{name}: must be a positive number, got {v!r}")
+        try:
+            self.options()
+        except ValueError as exc:
+            raise StudyConfigError(f"solver: {exc}") from None
+
+    def options(self) -> Options:
+        """The step-map options."""
+        return Options(rtol=self.rtol, atol=self.atol, t_max=self.t_max,
+                       max_steps=self.max_steps, hip_min=self.hip_min,
+                       ground_tol=self.ground_tol)
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One grid axis: ``count`` values of parameter ``param`` from ``start`` to
+    ``stop`` inclusive (``numpy.linspace``); count 1 gives ``start`` alone."""
+
+    param: str
+    start: float
+    stop: float
+    count: int
+
+    def values(self) -> tuple[float, ...]:
+        return tuple(float(v) for v in np.linspace(self.start, self.stop, self.count))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"param": self.param, "start": self.start, "stop": self.stop,
+                "count": self.count}
+
+
+@dataclass(frozen=True)
+class Seed:
+    """A preset, optionally with parameters changed (``changes``: sorted name/value pairs)."""
+
+    preset: str
+    changes: tuple[tuple[str, float], ...] = ()
+
+    def parameters(self) -> Parameters:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ParameterWarning)
+            return get_preset(self.preset).params.replace(**dict(self.changes))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"preset": self.preset, "set": dict(self.changes)}
+
+
+@dataclass(frozen=True)
+class Target:
+    """A point on a branch: grid indices (None where not applicable), the 13
+    parameter values (possibly invalid) and a label for messages."""
+
+    col: int | None
+    row: int | None
+    values: Mapping[str, float]
+    label: str
+
+
+@dataclass(frozen=True)
+class Study:
+    """A seed gait and an optional 2-D grid (``axes``: () or (first, second))."""
+
+    name: str
+    seed: Seed
+    axes: tuple[Axis, ...] = ()
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    description: str = ""
+
+    @property
+    def has_grid(self) -> bool:
+        return len(self.axes) == 2
+
+    @property
+    def n_cols(self) -> int:
+        """Number of column jobs (first-axis count; 1 without a grid)."""
+        return self.axes[0].count if self.has_grid else 1
+
+    @property
+    def n_rows(self) -> int:
+        return self.axes[1].count if self.has_grid else 1
+
+    def to_dict(self, *, description: bool = False) -> dict[str, Any]:
+        """JSON-ready description of the computation (round-trips through
+        :meth:`from_dict`); the free-text description only if asked for, so that
+        editing it changes neither the config hash nor the jobs' parameters."""
+        d = {"name": self.name, "seed": self.seed.as_dict(),
+             "grid": [a.as_dict() for a in self.axes], "solver": self.solver.as_dict()}
+        if description:
+            d["description"] = self.description
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Study":
+        d = dict(d)
+        return _parse_study(d.pop("name"), d, {})
+
+    @property
+    def config_hash(self) -> str:
+        """sha256 of the study's canonical description (seed, grid, solver) and the
+        dataset format: equal hashes mean the same computation."""
+        from .dataset import FORMAT_VERSION
+        return config_hash({"study": self.to_dict(), "format_version": FORMAT_VERSION})
+
+    def seed_values(self) -> dict[str, float]:
+        return self.seed.parameters().as_dict()
+
+    def spine_target(self, col: int) -> Target:
+        a = self.axes[0]
+        v = self.seed_values()
+        v[a.param] = a.values()[col]
+        return Target(col, None, v, f"col={col} ({a.param}={v[a.param]:.6g})")
+
+    def grid_target(self, col: int, row: int) -> Target:
+        a, b = self.axes
+        v = self.seed_values()
+        v[a.param] = a.values()[col]
+        v[b.param] = b.values()[row]
+        return Target(col, row, v, f"col={col} row={row} ({a.param}={v[a.param]:.6g}, "
+                                   f"{b.param}={v[b.param]:.6g})")
+
+
+def _number(where: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise StudyConfigError(f"{where}: must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise StudyConfigError(f"{where}: must be finite, got {value!r}")
+    return v
+
+
+def _check_keys(where: str, d: Mapping[str, Any], allowed: Sequence[str]) -> None:
+    unknown = sorted(set(d) - set(allowed))
+    if unknown:
+        raise StudyConfigError(f"{where}: unknown key {unknown[0]!r} (allowed: "
+                               f"{', '.join(allowed)})")
+
+
+def _parse_study(name: str, d: Mapping[str, Any], solver: Mapping[str, Any]) -> Study:
+    where = f"studies.{name}"
+    if not isinstance(name, str) or not name or not name[0].isalpha() \
+            or not set(name) <= _NAME_CHARS:
+        raise StudyConfigError(f"{where}: study names must start with a letter and contain "
+                               "only letters, digits, '_' and '-'")
+    if not isinstance(d, Mapping):
+        raise StudyConfigError(f"{where}: must be a mapping")
+    _check_keys(where, d, ("description", "seed", "grid", "solver"))
+    own = d.get("solver") or {}
+    for w, s in (("solver", solver), (f"{where}.solver", own)):
+        if not isinstance(s, Mapping):
+            raise StudyConfigError(f"{w}: must be a mapping")
+        _check_keys(w, s, list(SolverSettings.__dataclass_fields__))
+    try:
+        settings = SolverSettings(**{**solver, **own})
+    except StudyConfigError as exc:
+        raise StudyConfigError(f"{where}: {exc}") from None
+    seed_d = d.get("seed")
+    if not isinstance(seed_d, Mapping):
+        raise StudyConfigError(f"{where}.seed: required mapping with key 'preset'")
+    _check_keys(f"{where}.seed", seed_d, ("preset", "set"))
+    preset = seed_d.get("preset")
+    if preset not in PRESETS:
+        raise StudyConfigError(f"{where}.seed.preset: unknown preset {preset!r}; known: "
+                               f"{', '.join(sorted(PRESETS))}")
+    changes = seed_d.get("set") or {}
+    if not isinstance(changes, Mapping):
+        raise StudyConfigError(f"{where}.seed.set: must be a mapping NAME: VALUE")
+    for k in changes:
+        if k not in PARAM_NAMES:
+            raise StudyConfigError(f"{where}.seed.set: unknown parameter {k!r}; known: "
+                                   f"{', '.join(PARAM_NAMES)}")
+    seed = Seed(preset, tuple(sorted((k, _number(f"{where}.seed.set.{k}", v))
+                                     for k, v in changes.items())))
+    try:
+        seed.parameters()
+    except ParameterError as exc:
+        raise StudyConfigError(f"{where}.seed: invalid seed parameters: {exc}") from None
+    grid = d.get("grid") or []
+    if not isinstance(grid, Sequence) or isinstance(grid, str) or len(grid) not in (0, 2):
+        raise StudyConfigError(f"{where}.grid: must list exactly two axes "
+                               "(param, start, stop, count)")
+    axes = []
+    for k, ax in enumerate(grid):
+        aw = f"{where}.grid[{k}]"
+        if not isinstance(ax, Mapping):
+            raise StudyConfigError(f"{aw}: must be a mapping with param, start, stop, count")
+        _check_keys(aw, ax, ("param", "start", "stop", "count"))
+        for key in ("param", "start", "stop", "count"):
+            if key not in ax:
+                raise StudyConfigError(f"{aw}: missing key {key!r}")
+        param = ax["param"]
+        if param not in PARAM_NAMES:
+            raise StudyConfigError(f"{aw}.param: unknown parameter {param!r}; known: "
+                                   f"{', '.join(PARAM_NAMES)}")
+        start = _number(f"{aw}.start", ax["start"])
+        stop = _number(f"{aw}.stop", ax["stop"])
+        count = ax["count"]
+        if isinstance(count, bool) or not isinstance(count, int):
+            raise StudyConfigError(f"{aw}.count: must be an integer, got {count!r}")
+        if count < 1:
+            raise StudyConfigError(f"{aw}.count: must be >= 1, got {count}")
+        if stop < start:
+            raise StudyConfigError(f"{aw} ({param}): stop {stop:g} < start {start:g}")
+        if count > 1 and stop == start:
+            raise StudyConfigError(f"{aw} ({param}): stop equals start but count is {count}; "
+                                   "use count 1 for a single value")
+        axes.append(Axis(param, start, stop, count))
+    if len(axes) == 2 and axes[0].param == axes[1].param:
+        raise StudyConfigError(f"{where}.grid: both axes vary {axes[0].param!r}; "
+                               "choose two different parameters")
+    desc = d.get("description", "")
+    if not isinstance(desc, str):
+        raise StudyConfigError(f"{where}.description: must be a string")
+    return Study(name, seed, tuple(axes), settings, desc)
+
+
+def load_studies(config: Mapping[str, Any]) -> dict[str, Study]:
+    """Parse and check a workflow config's ``studies`` (and ``solver``) section.
+
+    Raises :class:`StudyConfigError` naming the problem: unknown preset or
+    parameter, stop < start, count < 1, the same parameter on both axes, invalid
+    seed parameters, unknown keys.  Grid points whose parameters are invalid are
+    not an error: they become rows with status ``invalid_parameters``.
+    """
+    if not isinstance(config, Mapping):
+        raise StudyConfigError("config: must be a mapping")
+    _check_keys("config", config, ("studies", "solver", "reproduce", "figures", "basins"))
+    studies = config.get("studies")
+    if not isinstance(studies, Mapping) or not studies:
+        raise StudyConfigError("studies: at least one study is required")
+    solver = config.get("solver") or {}
+    out = {str(name): _parse_study(name, d, solver) for name, d in studies.items()}
+    reproduce_studies(config, out)
+    load_basins(config, out)
+    return out
+
+
+def reproduce_studies(config: Mapping[str, Any], studies: Mapping[str, Study]) -> list[str]:
+    """The study names listed under ``reproduce`` (checked: each must be a study
+    without grid whose seed is an unchanged preset)."""
+    names = config.get("reproduce") or []
+    if isinstance(names, str) or not isinstance(names, Sequence):
+        raise StudyConfigError("reproduce: must be a list of study names")
+    for n in names:
+        if n not in studies:
+            raise StudyConfigError(f"reproduce: {n!r} is not a study; studies: "
+                                   f"{', '.join(studies)}")
+        s = studies[n]
+        if s.has_grid or s.seed.changes:
+            raise StudyConfigError(f"reproduce: study {n!r} must have no grid and an "
+                                   "unchanged preset as its seed (it is compared with the "
+                                   "published gait)")
+    return list(names)
+
+
+#: State coordinates a basin slice can perturb (theta_sw is solved from the
+#: section constraint h_sw = 0, see :mod:`passivewalk.basin`).
+SLICE_COORDS = tuple(n for n in STATE_NAMES if n != "theta_sw")
+
+
+@dataclass(frozen=True)
+class SliceAxis:
+    """Perturbations of one state coordinate of q*: ``count`` values from ``start``
+    to ``stop`` (``numpy.linspace``; rad or rad/sqrt(l/g))."""
+
+    coord: str
+    start: float
+    stop: float
+    count: int
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"coord": self.coord, "start": self.start, "stop": self.stop,
+                "count": self.count}
+
+
+@dataclass(frozen=True)
+class BasinSpec:
+    """A basin slice of a study's seed gait over two state coordinates.
+
+    n_steps : steps iterated per cell.  conv_tol : max-norm distance to q* that
+    counts as converged (None: :func:`passivewalk.basin.default_conv_tol`).
+    """
+
+    name: str
+    study: str
+    a: SliceAxis
+    b: SliceAxis
+    n_steps: int = 80
+    conv_tol: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "study": self.study, "a": self.a.as_dict(),
+                "b": self.b.as_dict(), "n_steps": self.n_steps, "conv_tol": self.conv_tol}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "BasinSpec":
+        d = dict(d)
+        name = d.pop("name")
+        if d.get("conv_tol") is None:
+            d.pop("conv_tol", None)
+        return _parse_basin(name, d, {d["study"]})
+
+    @property
+    def config_hash(self) -> str:
+        from .dataset import FORMAT_VERSION
+        return config_hash({"basin": self.to_dict(), "format_version": FORMAT_VERSION})
+
+
+def _parse_basin(name: str, d: Mapping[str, Any], studies) -> BasinSpec:
+    where = f"basins.{name}"
+    if not isinstance(name, str) or not name or not name[0].isalpha() \
+            or not set(name) <= _NAME_CHARS:
+        raise StudyConfigError(f"{where}: basin names must start with a letter and contain "
+                               "only letters, digits, '_' and '-'")
+    if not isinstance(d, Mapping):
+        raise StudyConfigError(f"{where}: must be a mapping")
+    _check_keys(where, d, ("description", "study", "a", "b", "n_steps", "conv_tol"))
+    study = d.get("study")
+    if study not in studies:
+        raise StudyConfigError(f"{where}.study: {study!r} is not a study; studies: "
+                               f"{', '.join(studies)}")
+    axes = []
+    for key in ("a", "b"):
+        aw = f"{where}.{key}"
+        ax = d.get(key)
+        if not isinstance(ax, Mapping):
+            raise StudyConfigError(f"{aw}: required mapping with coord, start, stop, count")
+        _check_keys(aw, ax, ("coord", "start", "stop", "count"))
+        for k in ("coord", "start", "stop", "count"):
+            if k not in ax:
+                raise StudyConfigError(f"{aw}: missing key {k!r}")
+        if ax["coord"] not in SLICE_COORDS:
+            raise StudyConfigError(f"{aw}.coord: {ax['coord']!r} cannot be perturbed; choose "
+                                   f"one of {', '.join(SLICE_COORDS)} (theta_sw is solved "
+                                   "from the section constraint)")
+        start, stop = _number(f"{aw}.start", ax["start"]), _number(f"{aw}.stop", ax["stop"])
+        count = ax["count"]
+        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+            raise StudyConfigError(f"{aw}.count: must be an integer >= 1, got {count!r}")
+        if stop < start:
+            raise StudyConfigError(f"{aw} ({ax['coord']}): stop {stop:g} < start {start:g}")
+        axes.append(SliceAxis(ax["coord"], start, stop, count))
+    if axes[0].coord == axes[1].coord:
+        raise StudyConfigError(f"{where}: a and b both perturb {axes[0].coord!r}")
+    n_steps = d.get("n_steps", 80)
+    if isinstance(n_steps, bool) or not isinstance(n_steps, int) or n_steps < 1:
+        raise StudyConfigError(f"{where}.n_steps: must be an integer >= 1, got {n_steps!r}")
+    conv_tol = d.get("conv_tol")
+    if conv_tol is not None:
+        conv_tol = _number(f"{where}.conv_tol", conv_tol)
+        if conv_tol <= 0:
+            raise StudyConfigError(f"{where}.conv_tol: must be > 0, got {conv_tol}")
+    return BasinSpec(name, study, axes[0], axes[1], n_steps, conv_tol)
+
+
+def load_basins(config: Mapping[str, Any], studies: Mapping[str, Study]) -> dict[str, BasinSpec]:
+    """The config's ``basins`` section (slices of studies' seed gaits), checked."""
+    basins = config.get("basins") or {}
+    if not isinstance(basins, Mapping):
+        raise StudyConfigError("basins: must be a mapping of names to slices")
+    return {str(n): _parse_basin(n, d, studies) for n, d in basins.items()}
+
+
+def code_fingerprint() -> str:
+    """``<version>+<sha256[:16]>`` of the source of :data:`CORE_MODULES`."""
+    h = hashlib.sha256()
+    here = Path(__file__).resolve().parent
+    for name in CORE_MODULES:
+        p = here / f"{name}.py"
+        h.update(name.encode() + b"\0")
+        h.update(p.read_bytes() if p.exists() else b"")
+    return f"{__version__}+{h.hexdigest()[:16]}"
+
+
+def study_metadata(study: Study, kind: str, col: int | None = None) -> dict[str, Any]:
+    """Provenance stored in each file: no timestamps (reproducible content)."""
+    from .dataset import FORMAT_VERSION
+    md = {"format": "passivewalk-gaits", "format_version": FORMAT_VERSION, "kind": kind,
+          "study": study.name, "config_hash": study.config_hash,
+          "study_config": study.to_dict(), "tolerances": study.solver.as_dict(),
+          "package_version": __version__, "code_hash": code_fingerprint()}
+    if col is not None:
+        md["col"] = int(col)
+    md.update(git_info())
+    return md
+
+
+# --- rows -----------------------------------------------------------------------
+
+def _record(study: Study, target: Target, fp: FixedPointResult | None, status: str,
+            reason: str, *, steps: int = 0, seconds: float = 0.0) -> dict[str, Any]:
+    rec: dict[str, Any] = {"study": study.name, "col": target.col, "row": target.row}
+    rec.update({n: float(target.values[n]) for n in PARAM_NAMES})
+    ok = fp is not None and fp.success and status == "ok"
+    if ok:
+        rec.update({n: float(v) for n, v in zip(STATE_NAMES, fp.state)})
+        rec["period"] = fp.period
+        rec["residual"] = fp.residual
+        rec["min_clearance"] = fp.min_clearance
+        rec["min_normal_force"] = fp.min_normal_force
+        ev = fp.eigenvalues
+        if ev is not None:
+            rec["max_abs_eigenvalue"] = fp.max_abs_eigenvalue
+            for k in range(N_EIG):
+                rec[f"eig_abs_{k}"] = float(np.abs(ev[k]))
+                rec[f"eig_re_{k}"] = float(ev[k].real)
+                rec[f"eig_im_{k}"] = float(ev[k].imag)
+    rec["stable"] = bool(ok and fp.stable)
+    rec["status"] = status
+    rec["reason"] = reason
+    rec["iterations"] = int(fp.iterations) if fp is not None else 0
+    rec["continuation_steps"] = int(steps)
+    rec["seconds"] = float(seconds)
+    return rec
+
+
+def _state_of(rec: Mapping[str, Any]) -> np.ndarray:
+    return np.array([rec[n] for n in STATE_NAMES], dtype=float)
+
+
+def _params_of(rec: Mapping[str, Any]) -> Parameters:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        return Parameters(**{n: rec[n] for n in PARAM_NAMES})
+
+
+def _describe(rec: Mapping[str, Any]) -> str:
+    if rec["status"] == "ok":
+        return (f"ok  max|lambda|={rec['max_abs_eigenvalue']:.6f}  "
+                f"{'stable' if rec['stable'] else 'unstable'}  "
+                f"{rec['continuation_steps']} steps  {rec['seconds']:.3f} s")
+    return f"{rec['status']}: {rec['reason']}"
+
+
+def follow_branch(study: Study, start_params: Parameters, start_state: np.ndarray,
+                  start_label: str, targets: Sequence[Target]) -> list[dict[str, Any]]:
+    """Continue a gait through ``targets`` in order; one record per target.
+
+    Each reached gait starts the continuation to the next target.  The first
+    target that cannot be reached (or has invalid parameters) gets the reason;
+    every later target is ``not_reached`` with "branch lost at ..." -- so a
+    lost branch is data, never an exception.
+    """
+    solver = study.solver
+    options = solver.options()
+
+    def make(p: Parameters) -> Walker:
+        return Walker(p, options)
+
+    p_prev, x_prev, prev_label = start_params, np.asarray(start_state, float), start_label
+    lost: str | None = None
+    out = []
+    for t in targets:
+        t0 = time.perf_counter()
+        if lost is not None:
+            rec = _record(study, t, None, "not_reached", lost)
+        else:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ParameterWarning)
+                    p = Parameters(**t.values)
+            except ParameterError as exc:
+                rec = _record(study, t, None, "invalid_parameters", str(exc))
+                lost = f"branch lost at {t.label}: invalid parameters there ({exc})"
+            else:
+                cont = continue_gait(make, p_prev, x_prev, p, max_rel_step=solver.max_rel_step,
+                                     min_ds=solver.min_ds, tol=solver.newton_tol)
+                dt = time.perf_counter() - t0
+                if cont.success:
+                    fp = cont.fixed_point
+                    rec = _record(study, t, fp, "ok",
+                                  f"{fp.reason}; continued from {prev_label} in "
+                                  f"{cont.steps} steps", steps=cont.steps, seconds=dt)
+                    p_prev, x_prev, prev_label = p, fp.state, t.label
+                else:
+                    rec = _record(study, t, None, "not_reached",
+                                  f"from {prev_label}: {cont.reason}", steps=cont.steps,
+                                  seconds=dt)
+                    lost = (f"branch lost between {prev_label} and {t.label}: "
+                            f"{cont.reason}")
+        rec["seconds"] = time.perf_counter() - t0
+        log.info("%s: %s", t.label, _describe(rec))
+        out.append(rec)
+    return out
+
+
+def _split(values: Sequence[float], v0: float) -> tuple[list[int], list[int]]:
+    """Indices going up from v0 (values >= v0, ascending) and down (values < v0,
+    descending): the two outward branches from v0."""
+    up = [k for k, v in enumerate(values) if v >= v0]
+    down = [k for k, v in enumerate(values) if v < v0][::-1]
+    return up, down
+
+
+def _run_branches(study: Study, p0: Parameters, x0: np.ndarray, label: str,
+                  branches: Sequence[Sequence[Target]], threads: int) -> list[dict]:
+    branches = [b for b in branches if b]
+    n = max(1, min(int(threads), len(branches)))
+    if n == 1:
+        results = [follow_branch(study, p0, x0, label, b) for b in branches]
+    else:
+        from joblib import Parallel, delayed
+        # Threads: the compiled step map releases the GIL; each branch is an
+        # independent sequence of computations, so results do not depend on n.
+        results = Parallel(n_jobs=n, backend="threading")(
+            delayed(follow_branch)(study, p0, x0, label, b) for b in branches)
+    return [r for res in results for r in res]
+
+
+def solve_seed(study: Study) -> dict[str, Any]:
+    """The seed gait as one record (``col`` = ``row`` = None).
+
+    Newton from the preset's printed q*; if the seed changes parameters,
+    continuation from the preset's gait to them.
+    """
+    pre = get_preset(study.seed.preset)
+    target = Target(None, None, study.seed_values(), f"seed ({study.seed.preset}"
+                    + "".join(f", {k}={v:g}" for k, v in study.seed.changes) + ")")
+    solver = study.solver
+    t0 = time.perf_counter()
+    if not study.seed.changes:
+        fp = find_fixed_point(Walker(pre.params, solver.options()), pre.state,
+                              tol=solver.newton_tol)
+        rec = _record(study, target, fp, "ok" if fp.success else fp.status,
+                      fp.reason if fp.success else
+                      f"no gait from the preset's printed q*: {fp.reason}")
+    else:
+        [rec] = follow_branch(study, pre.params, np.asarray(pre.state, float),
+                              f"preset {pre.name}", [target])
+    rec["seconds"] = time.perf_counter() - t0
+    log.info("%s: %s", target.label, _describe(rec))
+    return rec
+
+
+def solve_spine(study: Study, seed: Mapping[str, Any], threads: int = 1) -> list[dict]:
+    """Spine records (``col`` = 0..n_cols-1, ``row`` None), continued from the seed
+    along the first grid parameter, both directions in parallel if threads > 1."""
+    if not study.has_grid:
+        raise ValueError(f"study {study.name!r} has no grid, hence no spine")
+    a = study.axes[0]
+    targets = [study.spine_target(i) for i in range(a.count)]
+    if seed["status"] != "ok":
+        why = f"no seed gait: {seed['status']}: {seed['reason']}"
+        return [_record(study, t, None, "not_reached", why) for t in targets]
+    up, down = _split(a.values(), float(seed[a.param]))
+    recs = _run_branches(study, _params_of(seed), _state_of(seed), "the seed",
+                         [[targets[i] for i in up], [targets[i] for i in down]], threads)
+    return sorted(recs, key=lambda r: r["col"])
+
+
+def solve_column(study: Study, col: int, source: Mapping[str, Any],
+                 threads: int = 1) -> list[dict]:
+    """Records of grid column ``col`` (rows 0..n_rows-1), continued from the spine
+    record ``source`` along the second grid parameter, both directions.
+
+    For a study without a grid, ``source`` is the seed and the one record is
+    the seed at ``col`` = ``row`` = 0.
+    """
+    if not study.has_grid:
+        if col != 0:
+            raise ValueError(f"study {study.name!r} has no grid: only col 0 exists")
+        rec = dict(source)
+        rec.update(study=study.name, col=0, row=0)
+        return [rec]
+    if not 0 <= col < study.n_cols:
+        raise ValueError(f"study {study.name!r}: col must be in 0..{study.n_cols - 1}, "
+                         f"got {col}")
+    if source.get("col") != col:
+        raise ValueError(f"spine record is for col {source.get('col')}, not {col}")
+    b = study.axes[1]
+    targets = [study.grid_target(col, j) for j in range(b.count)]
+    if source["status"] != "ok":
+        why = f"no spine gait at col={col}: {source['status']}: {source['reason']}"
+        return [_record(study, t, None, "not_reached", why) for t in targets]
+    up, down = _split(b.values(), float(source[b.param]))
+    label = f"spine point col={col} ({b.param}={float(source[b.param]):.6g})"
+    recs = _run_branches(study, _params_of(source), _state_of(source), label,
+                         [[targets[j] for j in up], [targets[j] for j in down]], threads)
+    return sorted(recs, key=lambda r: r["row"])
+
+
+def aggregate_records(study: Study, parts: Sequence[tuple[int, Sequence[Mapping]]]
+                      ) -> list[dict]:
+    """All grid records of a study sorted by (col, row); checks completeness
+    (every grid point exactly once) and raises ValueError otherwise."""
+    recs = []
+    for col, rows in parts:
+        for r in rows:
+            r = dict(r)
+            r.update(study=study.name, col=int(col))
+            recs.append(r)
+    recs.sort(key=lambda r: (r["col"], r["row"]))
+    keys = [(r["col"], r["row"]) for r in recs]
+    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]
+    if keys != want:
+        missing = sorted(set(want) - set(keys))
+        extra = sorted(set(keys) - set(want))
+        raise ValueError(f"study {study.name!r}: grid incomplete or duplicated "
+                         f"(missing {missing[:5]}, unexpected {extra[:5]}, "
+                         f"{len(keys)} rows for {len(want)} points)")
+    return recs
+
+
+def reproduction_rows(study: Study, record: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The study's gait beside the preset's published values (quantity, paper,
+    ours, difference, bound, ok), with the bounds of :mod:`passivewalk.reproduce`."""
+    from .reproduce import BOUNDS
+    pre = get_preset(study.seed.preset)
+    ok_status = record["status"] == "ok"
+    items = [(n, p, record.get(n), BOUNDS["state"]) for n, p in zip(STATE_NAMES, pre.state)]
+    items.append(("period", pre.period, record.get("period"), BOUNDS["period"]))
+    items.append(("max_abs_eigenvalue", pre.max_abs_eigenvalue,
+                  record.get("max_abs_eigenvalue"), BOUNDS["max_abs_eigenvalue"]))
+    rows = []
+    for name, paper, ours, bound in items:
+        ours_f = float(ours) if ours is not None else float("nan")
+        diff = ours_f - float(paper)
+        rows.append({"study": study.name, "preset": pre.name, "quantity": name,
+                     "paper": float(paper), "ours": ours_f, "difference": diff,
+                     "bound": bound, "ok": bool(ok_status and abs(diff) <= bound)})
+    return rows
+
+
+def warm_cache() -> dict[str, Any]:
+    """Compile (or load from numba's on-disk cache) every kernel the studies use:
+    step map, exact Jacobian, batch step map, a fixed point and a continuation."""
+    t0 = time.perf_counter()
+    pre = get_preset("coleman2001")
+    w = Walker(pre.params, Options())
+    x = np.asarray(pre.state, float)
+    w.step(x)
+    w.step_jacobian(x)
+    w.step_many(np.vstack([x, x]), threads=1)
+    fp = find_fixed_point(w, x)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        p1 = pre.params.replace(alpha=pre.params.alpha + 1e-3)
+    cont = continue_gait(lambda p: Walker(p, Options()), pre.params, fp.state, p1)
+    extra = {}
+    try:  # the basin kernel (iterate_batch), through its public entry point
+        from .basin import classify_states
+        out = classify_states(np.vstack([fp.state, fp.state]), pre.params, fp.state,
+                              n_steps=2, conv_tol=1e-8, threads=1)
+        extra["basin"] = str(out["outcome"].iloc[0]) if "outcome" in out else "ok"
+    except Exception as exc:  # noqa: BLE001 -- optional; basin jobs compile it then
+        log.warning("basin kernel not warmed: %s: %s", type(exc).__name__, exc)
+        extra["basin"] = f"not warmed: {type(exc).__name__}"
+    secs = time.perf_counter() - t0
+    import numba
+    return {"package_version": __version__, "code_hash": code_fingerprint(),
+            "numba_version": numba.__version__, "numba_cache_dir": numba.config.CACHE_DIR
+            or "(beside the package sources)",
+            "check": {"fixed_point": fp.status, "continuation": cont.status,
+                      "max_abs_eigenvalue": fp.max_abs_eigenvalue, **extra},
+            "seconds": secs}
+
+
+# --- job entry points (called by workflow/scripts) --------------------------------
+
+@contextlib.contextmanager
+def job_logging(path: str | None) -> Iterator[logging.Logger]:
+    """Send this process's logging (and warnings) to ``path``; log and re-raise
+    any exception, so the job's log says why it failed."""
+    root = logging.getLogger()
+    handler: logging.Handler | None = None
+    if path:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        handler = logging.FileHandler(path, mode="w")
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+        root.addHandler(handler)
+    old_level = root.level
+    root.setLevel(logging.INFO)
+    logging.captureWarnings(True)
+    warnings.simplefilter("ignore", ParameterWarning)
+    try:
+        yield log
+    except BaseException:
+        log.exception("job failed")
+        raise
+    finally:
+        logging.captureWarnings(False)
+        root.setLevel(old_level)
+        if handler is not None:
+            root.removeHandler(handler)
+            handler.close()
+
+
+def _job(fn: Callable) -> Callable:
+    @functools.wraps(fn)
+    def wrapper(*args, log_path: str | None = None, threads: int = 1, **kwargs):
+        with job_logging(log_path):
+            t0 = time.perf_counter()
+            log.info("passivewalk %s (%s), %s, threads=%d", __version__, code_fingerprint(),
+                     fn.__name__, threads)
+            with thread_count(threads):
+                result = fn(*args, threads=threads, **kwargs)
+            log.info("done in %.2f s", time.perf_counter() - t0)
+            return result
+    return wrapper
+
+
+def _study(spec: Mapping[str, Any] | Study) -> Study:
+    return spec if isinstance(spec, Study) else Study.from_dict(spec)
+
+
+def _write(study: Study, records: Sequence[Mapping], path: str, kind: str,
+           col: int | None = None, partitioned: bool = False) -> None:
+    table = records_to_table(records, study_metadata(study, kind, col), partitioned=partitioned)
+    write_table_atomic(table, path)
+    log.info("wrote %d rows to %s", table.num_rows, path)
+
+
+def _read_records(path: str, study: Study, kind: str) -> list[dict]:
+    table = read_table(path)
+    md = read_metadata(table)
+    if md.get("config_hash") != study.config_hash or md.get("kind") != kind:
+        raise ValueError(f"{path}: written for another configuration or kind "
+                         f"({md.get('kind')}, hash {md.get('config_hash')}); rerun it")
+    return table.to_pylist()
+
+
+@_job
+def run_warm_cache(output: str, *, threads: int = 1) -> None:
+    """Warm numba's cache; write a small JSON report to ``output``."""
+    info = warm_cache()
+    log.info("cache warm: %s", info)
+    tmp = Path(output)
+    tmp.parent.mkdir(parents=True, exist_ok=True)
+    part = tmp.with_name(f".{tmp.name}.tmp")
+    part.write_text(json.dumps(info, indent=2, sort_keys=True) + "\n")
+    part.replace(tmp)
+
+
+@_job
+def run_seed(spec: Mapping[str, Any] | Study, output: str, *, threads: int = 1) -> None:
+    """Seed job: one record to ``output`` (Parquet)."""
+    study = _study(spec)
+    _write(study, [solve_seed(study)], output, "seed")
+
+
+@_job
+def run_spine(spec: Mapping[str, Any] | Study, seed: str, output: str, *,
+              threads: int = 1) -> None:
+    """Spine job: read the seed file, continue along the first axis, write the spine."""
+    study = _study(spec)
+    [seed_rec] = _read_records(seed, study, "seed")
+    _write(study, solve_spine(study, seed_rec, threads), output, "spine")
+
+
+@_job
+def run_column(spec: Mapping[str, Any] | Study, col: int, source: str, output: str, *,
+               threads: int = 1) -> None:
+    """Column job: read the spine (or, without a grid, the seed), write the
+    column's part file of the hive dataset (no ``study``/``col`` columns)."""
+    study = _study(spec)
+    col = int(col)
+    if study.has_grid:
+        recs = _read_records(source, study, "spine")
+        src = [r for r in recs if r["col"] == col]
+        if len(src) != 1:
+            raise ValueError(f"{source}: no single spine record for col {col}")
+        rows = solve_column(study, col, src[0], threads)
+    else:
+        [seed_rec] = _read_records(source, study, "seed")
+        rows = solve_column(study, col, seed_rec, threads)
+    n_ok = sum(r["status"] == "ok" for r in rows)
+    n_stable = sum(bool(r["stable"]) for r in rows)
+    log.info("col %d: %d rows, %d gaits, %d stable", col, len(rows), n_ok, n_stable)
+    _write(study, rows, output, "column", col=col, partitioned=True)
+
+
+@_job
+def run_aggregate(spec: Mapping[str, Any] | Study, parts: Sequence[str], output: str, *,
+                  threads: int = 1) -> None:
+    """Aggregate job: every part of a study into one file sorted by (col, row)."""
+    study = _study(spec)
+    loaded = []
+    for p in parts:
+        table = read_table(p)
+        md = read_metadata(table)
+        if md.get("config_hash") != study.config_hash or md.get("kind") != "column":
+            raise ValueError(f"{p}: written for another configuration; rerun it")
+        loaded.append((int(md["col"]), table.to_pylist()))
+    recs = aggregate_records(study, loaded)
+    _write(study, recs, output, "aggregate")
+
+
+@_job
+def run_reproduction(spec: Mapping[str, Any] | Study, aggregate: str, output: str, *,
+                     threads: int = 1) -> None:
+    """Reproduction job: the study's gait vs the published values, as CSV."""
+    import pandas as pd
+    study = _study(spec)
+    recs = _read_records(aggregate, study, "aggregate")
+    rows = reproduction_rows(study, recs[0])
+    for r in rows:
+        log.info("%-18s paper %.7f ours %.10f diff %+.2e (bound %.0e) %s", r["quantity"],
+                 r["paper"], r["ours"], r["difference"], r["bound"], "ok" if r["ok"] else "NO")
+    Path(output).parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(output).with_name(f".{Path(output).name}.tmp")
+    pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.12g", lineterminator="\n")
+    tmp.replace(output)
+
+
+@_job
+def run_stability_map(spec: Mapping[str, Any] | Study, aggregate: str, output: str, *,
+                      threads: int = 1) -> None:
+    """Figure job: heat map of max|lambda| over a study's grid (PNG)."""
+    study = _study(spec)
+    table = read_table(aggregate)
+    plot_stability_map(study, table.to_pandas(), output)
+
+
+def solve_basin(spec: BasinSpec, study: Study, seed: Mapping[str, Any], threads: int = 1):
+    """The basin slice of the seed gait (a pandas DataFrame, one row per cell, the
+    columns of :func:`passivewalk.basin.slice_grid`) and its settings (dict).
+
+    Without a seed gait every cell is ``invalid`` with status ``no_gait``."""
+    import pandas as pd
+    from .basin import slice_grid
+    if seed["status"] != "ok":
+        rows = [{"i_a": i, "i_b": j, "coord_a": spec.a.coord, "coord_b": spec.b.coord,
+                 "delta_a": da, "delta_b": db, "outcome": "invalid", "status": "no_gait",
+                 "reason": f"no seed gait: {seed['status']}: {seed['reason']}", "steps": 0}
+                for i, da in enumerate(np.linspace(spec.a.start, spec.a.stop, spec.a.count))
+                for j, db in enumerate(np.linspace(spec.b.start, spec.b.stop, spec.b.count))]
+        return pd.DataFrame(rows), {"conv_tol": spec.conv_tol, "n_steps": spec.n_steps}
+    res = slice_grid(_state_of(seed), _params_of(seed), spec.a.coord, (spec.a.start, spec.a.stop),
+                     spec.a.count, spec.b.coord, (spec.b.start, spec.b.stop), spec.b.count,
+                     n_steps=spec.n_steps, conv_tol=spec.conv_tol,
+                     options=study.solver.options(), threads=threads,
+                     progress=lambda msg: log.info("%s", msg))
+    table = res.table.copy()
+    table["outcome"] = table["outcome"].astype(str)
+    summary = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+               for k, v in res.summary.items()}
+    log.info("basin %s: %s", spec.name, summary)
+    return table, {"conv_tol": res.conv_tol, "n_steps": res.n_steps, "solve_for": res.solve_for,
+                   "summary": summary}
+
+
+@_job
+def run_basin_slice(spec: Mapping[str, Any], study_spec: Mapping[str, Any], seed: str,
+                    output: str, *, threads: int = 1) -> None:
+    """Basin job: read the study's seed, compute the slice, write Parquet."""
+    from .dataset import table_from_frame
+    basin = BasinSpec.from_dict(spec)
+    study = _study(study_spec)
+    [seed_rec] = _read_records(seed, study, "seed")
+    frame, settings = solve_basin(basin, study, seed_rec, threads)
+    md = study_metadata(study, "basin_slice")
+    md.update(basin=basin.to_dict(), basin_hash=basin.config_hash, settings=settings)
+    write_table_atomic(table_from_frame(frame, md), output)
+    log.info("wrote %d cells to %s", len(frame), output)
+
+
+@_job
+def run_basin_figure(table: str, output: str, *, threads: int = 1) -> None:
+    """Figure job: :func:`passivewalk.figures.plot_basin_slice` of a basin table (PNG)."""
+    from .figures import plot_basin_slice
+    out = Path(output)
+    if out.suffix != ".png":
+        raise ValueError(f"output must end in .png, got {output}")
+    md = read_metadata(table)
+    stem = out.with_name(f".{out.stem}.tmp")
+    b = md.get("basin", {})
+    title = (f"basin slice {b.get('name', '')} of study {md.get('study', '')}"
+             if b else None)
+    written = plot_basin_slice(read_table(table).to_pandas(), stem, title=title,
+                               formats=("png",))
+    Path(written[0]).replace(out)
+
+
+def plot_stability_map(study: Study, frame, output: str) -> None:
+    """Minimal matplotlib heat map of max|lambda| over a grid study (first parameter
+    across, second up).  Grey: no gait (not reached); black line: max|lambda| = 1;
+    crosses: max|lambda| < 1 but not stable (clearance or normal force <= 0);
+    star: the seed.  A placeholder for the richer :mod:`passivewalk.figures`."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import TwoSlopeNorm
+
+    a, b = study.axes
+    grid = np.full((b.count, a.count), np.nan)
+    odd = np.zeros((b.count, a.count), dtype=bool)
+    for r in frame.itertuples(index=False):
+        v = r.max_abs_eigenvalue
+        v = np.nan if v is None else float(v)
+        grid[int(r.row), int(r.col)] = v
+        odd[int(r.row), int(r.col)] = bool(v < 1 and not r.stable)
+    xs, ys = np.array(a.values()), np.array(b.values())
+    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
+    ax.set_facecolor("0.8")
+    finite = grid[np.isfinite(grid)]
+    lo = min(float(finite.min()) if finite.size else 0.5, 0.99)
+    hi = max(float(finite.max()) if finite.size else 1.5, 1.01)
+    masked = np.ma.masked_invalid(grid)
+    if a.count > 1 and b.count > 1:
+        mesh = ax.pcolormesh(xs, ys, masked, shading="nearest", cmap="RdBu_r",
+                             norm=TwoSlopeNorm(vmin=lo, vcenter=1.0, vmax=hi))
+        fig.colorbar(mesh, ax=ax, label="max |eigenvalue|  (< 1: stable)")
+        if finite.size and lo < 1 < hi:
+            ax.contour(xs, ys, masked, levels=[1.0], colors="k", linewidths=1)
+    jj, ii = np.nonzero(odd)
+    if ii.size:
+        ax.plot(xs[ii], ys[jj], "kx", ms=4, label="|eig| < 1, no clearance/force")
+    seed = study.seed_values()
+    ax.plot([seed[a.param]], [seed[b.param]], "*", color="gold", mec="k", ms=12, label="seed")
+    n_ok = int(np.isfinite(grid).sum())
+    n_stable = int((frame["stable"] == True).sum())  # noqa: E712 (pandas)
+    ax.set_xlabel(a.param)
+    ax.set_ylabel(b.param)
+    ax.set_title(f"{study.name}: {n_stable} stable of {n_ok} gaits "
+                 f"({a.count} x {b.count} grid; grey: none)", fontsize="medium")
+    ax.legend(loc="upper right", fontsize="small")
+    fig.tight_layout()
+    Path(output).parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(output).with_name(f".{Path(output).name}.tmp.png")
+    fig.savefig(tmp, metadata={"Software": None})
+    plt.close(fig)
+    tmp.replace(output)
+
+
+def compare_with_expected(actual_path: str, expected_csv: str, tol: float = 1e-9) -> list[str]:
+    """Differences between an aggregate file and a CSV of expected rows."""
+    from .dataset import read_csv
+    return compare_tables(read_table(actual_path), read_csv(expected_csv), tol=tol)

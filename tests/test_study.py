@@ -1,0 +1,241 @@
+"""Study logic in-process: config checks, seed/spine/column fan-out, failures as rows."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from passivewalk import solve_gait
+from passivewalk import study as S
+from passivewalk.dataset import DETERMINISTIC_EXCLUDE, STATE_NAMES
+
+BASE = {
+    "studies": {
+        "paper": {"seed": {"preset": "coleman2001"}},
+        "tiny": {
+            "seed": {"preset": "coleman2001"},
+            "grid": [{"param": "alpha", "start": 0.066, "stop": 0.074, "count": 3},
+                     {"param": "W", "start": 0.24, "stop": 0.42, "count": 3}],
+        },
+    },
+    "reproduce": ["paper"],
+    "basins": {
+        "b": {"study": "paper", "a": {"coord": "psi", "start": -0.005, "stop": 0.005, "count": 3},
+              "b": {"coord": "dpsi", "start": -0.02, "stop": 0.02, "count": 3}, "n_steps": 40},
+    },
+}
+
+
+def _cfg(**edits):
+    cfg = copy.deepcopy(BASE)
+    for path, value in edits.items():
+        d = cfg
+        keys = path.split("__")
+        for k in keys[:-1]:
+            d = d[int(k)] if k.isdigit() else d[k]
+        d[keys[-1]] = value
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def studies():
+    return S.load_studies(BASE)
+
+
+@pytest.fixture(scope="module")
+def tiny(studies):
+    return studies["tiny"]
+
+
+@pytest.fixture(scope="module")
+def seed_rec(tiny):
+    return S.solve_seed(tiny)
+
+
+@pytest.fixture(scope="module")
+def spine(tiny, seed_rec):
+    return S.solve_spine(tiny, seed_rec, threads=2)
+
+
+def _strip(recs):
+    return [{k: v for k, v in r.items() if k not in DETERMINISTIC_EXCLUDE} for r in recs]
+
+
+def _same(a, b):
+    return all((x == y) or (isinstance(x, float) and isinstance(y, float) and math.isnan(x)
+                            and math.isnan(y)) for x, y in zip(a.values(), b.values())) \
+        and a.keys() == b.keys()
+
+
+# --- configuration -----------------------------------------------------------------
+
+def test_config_roundtrip(studies, tiny):
+    assert set(studies) == {"paper", "tiny"}
+    assert not studies["paper"].has_grid and studies["paper"].n_cols == 1
+    assert tiny.n_cols == 3 and tiny.n_rows == 3
+    assert tiny.axes[1].values() == pytest.approx((0.24, 0.33, 0.42), abs=1e-15)
+    assert S.Study.from_dict(tiny.to_dict()) == tiny
+    assert S.reproduce_studies(BASE, studies) == ["paper"]
+    # The free-text description changes neither the hash nor the job spec.
+    described = S.load_studies(_cfg(studies__tiny__description="words"))["tiny"]
+    assert described.config_hash == tiny.config_hash
+    assert described.to_dict() == tiny.to_dict()
+    finer = S.load_studies(_cfg(studies__tiny__grid__1__count=4))["tiny"]
+    assert finer.config_hash != tiny.config_hash
+    tighter = S.load_studies({**BASE, "solver": {"newton_tol": 1e-11}})["tiny"]
+    assert tighter.solver.newton_tol == 1e-11 and tighter.config_hash != tiny.config_hash
+    own = S.load_studies(_cfg(studies__tiny__solver={"rtol": 1e-11}))
+    assert own["tiny"].solver.rtol == 1e-11 and own["paper"].solver.rtol == 1e-12
+
+
+@pytest.mark.parametrize("edits, message", [
+    ({"studies__tiny__seed__preset": "colman2001"}, "unknown preset 'colman2001'"),
+    ({"studies__tiny__grid__0__param": "beta"}, "unknown parameter 'beta'"),
+    ({"studies__tiny__seed__set": {"gamma": 1.0}}, "unknown parameter 'gamma'"),
+    ({"studies__tiny__grid__1__stop": 0.1}, "grid[1] (W): stop 0.1 < start 0.24"),
+    ({"studies__tiny__grid__0__count": 0}, "grid[0].count: must be >= 1"),
+    ({"studies__tiny__grid__0__count": 2.5}, "grid[0].count: must be an integer"),
+    ({"studies__tiny__grid__1__param": "alpha"}, "both axes vary 'alpha'"),
+    ({"studies__tiny__grdi": []}, "unknown key 'grdi'"),
+    ({"studies__tiny__seed__set": {"W": -1.0}}, "parameter W"),
+    ({"studies__tiny__grid__0__start": "0.1"}, "grid[0].start: must be a number"),
+    ({"studies__tiny__solver": {"rtol": -1.0}}, "rtol"),
+    ({"reproduce": ["tiny"]}, "must have no grid"),
+    ({"reproduce": ["nope"]}, "'nope' is not a study"),
+    ({"basins__b__study": "nope"}, "basins.b.study: 'nope' is not a study"),
+    ({"basins__b__a__coord": "theta_sw"}, "'theta_sw' cannot be perturbed"),
+    ({"basins__b__b__coord": "psi"}, "a and b both perturb 'psi'"),
+    ({"basins__b__a__stop": -0.01}, "basins.b.a (psi): stop -0.01 < start -0.005"),
+    ({"basins__b__n_steps": 0}, "basins.b.n_steps: must be an integer >= 1"),
+])
+def test_bad_config_names_the_problem(edits, message):
+    with pytest.raises(S.StudyConfigError) as err:
+        S.load_studies(_cfg(**edits))
+    assert message in str(err.value)
+    assert any(w in str(err.value) for w in ("tiny", "reproduce", "basins.b"))
+
+
+def test_split_goes_outwards():
+    assert S._split([0.1, 0.2, 0.3, 0.4], 0.25) == ([2, 3], [1, 0])
+    assert S._split([0.1, 0.2, 0.3], 0.2) == ([1, 2], [0])
+    assert S._split([0.1, 0.2], 0.5) == ([], [1, 0])
+
+
+# --- computation -------------------------------------------------------------------
+
+def test_seed_is_the_preset_gait(studies):
+    rec = S.solve_seed(studies["paper"])
+    assert rec["status"] == "ok" and rec["stable"]
+    assert rec["col"] is None and rec["row"] is None
+    ref = solve_gait("coleman2001").fixed_point
+    assert rec["max_abs_eigenvalue"] == pytest.approx(ref.max_abs_eigenvalue, abs=1e-12)
+    rows = S.reproduction_rows(studies["paper"], rec)
+    assert [r["quantity"] for r in rows][-2:] == ["period", "max_abs_eigenvalue"]
+    assert all(r["ok"] for r in rows), rows
+
+
+def test_changed_seed_matches_solve_gait():
+    st = S.load_studies(_cfg(studies__tiny__seed__set={"alpha": 0.072}))["tiny"]
+    rec = S.solve_seed(st)
+    ref = solve_gait("coleman2001", {"alpha": 0.072}).fixed_point
+    assert rec["status"] == "ok" and rec["alpha"] == 0.072
+    assert rec["continuation_steps"] >= 1
+    np.testing.assert_allclose([rec[n] for n in STATE_NAMES], ref.state, atol=1e-9)
+    assert rec["max_abs_eigenvalue"] == pytest.approx(ref.max_abs_eigenvalue, abs=1e-9)
+
+
+def test_spine_rows(tiny, spine):
+    assert [r["col"] for r in spine] == [0, 1, 2]
+    assert all(r["row"] is None and r["status"] == "ok" for r in spine)
+    assert [r["alpha"] for r in spine] == list(tiny.axes[0].values())
+    assert all(r["W"] == tiny.seed_values()["W"] for r in spine)
+
+
+def test_threads_do_not_change_results(tiny, seed_rec, spine):
+    assert _strip(S.solve_spine(tiny, seed_rec, threads=1)) == _strip(spine)
+    one = S.solve_column(tiny, 2, spine[2], threads=1)
+    two = S.solve_column(tiny, 2, spine[2], threads=2)
+    assert all(_same(a, b) for a, b in zip(_strip(one), _strip(two)))
+
+
+def test_column_rows_and_lost_branch(tiny, spine):
+    rows = S.solve_column(tiny, 1, spine[1], threads=2)
+    assert [r["row"] for r in rows] == [0, 1, 2]
+    lost, mid, top = rows
+    # W = 0.24 lies past the fold near W ~ 0.26: a row with the reason, no gait.
+    assert lost["status"] == "not_reached" and not lost["stable"]
+    assert "continuation stopped" in lost["reason"]
+    assert lost.get("phi") is None and lost.get("max_abs_eigenvalue") is None
+    for r in (mid, top):
+        assert r["status"] == "ok"
+        assert r["stable"] == (r["max_abs_eigenvalue"] < 1 and r["min_clearance"] > 0
+                               and r["min_normal_force"] > 0)
+        assert r["eig_abs_0"] == r["max_abs_eigenvalue"]
+        mods = [r[f"eig_abs_{k}"] for k in range(8)]
+        assert mods == sorted(mods, reverse=True)
+        assert all(abs(math.hypot(r[f"eig_re_{k}"], r[f"eig_im_{k}"]) - mods[k]) < 1e-12
+                   for k in range(8))
+    # The spine point's gait solved directly (no continuation) agrees.
+    direct = solve_gait("coleman2001", {"alpha": 0.07, "W": 0.42}).fixed_point
+    assert top["max_abs_eigenvalue"] == pytest.approx(direct.max_abs_eigenvalue, abs=1e-9)
+
+
+def test_failed_spine_point_gives_not_reached_column(tiny, spine):
+    bad = dict(spine[0], status="not_reached", reason="fold at alpha=0.01")
+    rows = S.solve_column(tiny, 0, bad)
+    assert [r["status"] for r in rows] == ["not_reached"] * 3
+    assert all("no spine gait at col=0" in r["reason"] and "fold at alpha=0.01" in r["reason"]
+               for r in rows)
+    failed_seed = dict(S.solve_seed(tiny), status="fell", reason="walker fell")
+    sp = S.solve_spine(tiny, failed_seed)
+    assert [r["status"] for r in sp] == ["not_reached"] * 3
+    assert all("no seed gait: fell: walker fell" in r["reason"] for r in sp)
+
+
+def test_invalid_parameters_end_the_branch(tiny, seed_rec):
+    """R1 must be < 1: the branch reaches 0.2, meets an invalid point, stops."""
+    base = tiny.seed_values()
+    targets = [S.Target(0, j, dict(base, R1=v), f"R1={v}") for j, v in
+               enumerate([0.125, 1.2, 0.13])]
+    recs = S.follow_branch(tiny, S._params_of(seed_rec), S._state_of(seed_rec), "seed",
+                           targets)
+    assert [r["status"] for r in recs] == ["ok", "invalid_parameters", "not_reached"]
+    assert "R1" in recs[1]["reason"]
+    assert recs[1]["R1"] == 1.2                      # the grid point's values are kept
+    assert "invalid parameters" in recs[2]["reason"]
+
+
+def test_aggregate_checks_completeness(tiny):
+    rows = [(i, [{"row": j, "status": "ok"} for j in range(3)]) for i in (2, 0, 1)]
+    recs = S.aggregate_records(tiny, rows)
+    assert [(r["col"], r["row"]) for r in recs] == [(i, j) for i in range(3) for j in range(3)]
+    assert all(r["study"] == "tiny" for r in recs)
+    with pytest.raises(ValueError, match="incomplete"):
+        S.aggregate_records(tiny, rows[:2])
+    with pytest.raises(ValueError, match="incomplete"):
+        S.aggregate_records(tiny, rows + rows[:1])
+
+
+def test_column_of_gridless_study_is_the_seed(studies):
+    paper = studies["paper"]
+    seed = S.solve_seed(paper)
+    [row] = S.solve_column(paper, 0, seed)
+    assert row["col"] == 0 and row["row"] == 0
+    assert row["max_abs_eigenvalue"] == seed["max_abs_eigenvalue"]
+    with pytest.raises(ValueError):
+        S.solve_column(paper, 1, seed)
+
+
+def test_basin_slice_of_the_seed(studies):
+    spec = S.load_basins(BASE, studies)["b"]
+    assert S.BasinSpec.from_dict(spec.to_dict()) == spec
+    seed = S.solve_seed(studies["paper"])
+    table, settings = S.solve_basin(spec, studies["paper"], seed)
+    assert len(table) == 9 and settings["n_steps"] == 40
+    centre = table[(table.i_a == 1) & (table.i_b == 1)]
+    assert list(centre.outcome) == ["converged"]
+    failed = dict(seed, status="fell", reason="walker fell")
+    table, _ = S.solve_basin(spec, studies["paper"], failed)
+    assert set(table.outcome) == {"invalid"} and set(table.status) == {"no_gait"}
+    assert table.reason.str.contains("no seed gait: fell").all()

@@ -1,0 +1,368 @@
+"""End to end: the Snakemake workflow on the CI study (.test/config/config.yaml).
+
+Runs snakemake as a subprocess in temporary directories (``--directory``), each
+variant once per session (module-scoped fixtures):
+
+* run A: ``--cores 2`` (two threads per spine/column job) from scratch;
+  its aggregated studies and its basin slice are compared with the committed
+  expected results (.test/expected/*.csv: rows sorted, floats to 1e-9);
+* run B: ``--cores 1``, killed (SIGKILL of the whole process group) in the
+  middle of a column job, unlocked and rerun: no partial Parquet after the
+  kill, the rerun computes only what is missing, and the final content is
+  identical to run A's (a second run, other core count, same bytes of data);
+* a dry run of the default config, ``--lint``, and bad configs that must fail
+  before any job runs, naming the problem;
+* the query examples of docs/workflow.md (and README.md, once copied there).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from passivewalk import dataset as D
+from passivewalk import study as S
+
+ROOT = Path(__file__).resolve().parents[1]
+TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
+EXPECTED = ROOT / ".test" / "expected"
+
+pytestmark = pytest.mark.slow
+
+
+def snakemake(workdir: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+           "--directory", str(workdir), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+
+
+def _workdir(tmp_path_factory, name: str, config: Path | dict = TEST_CONFIG) -> Path:
+    d = tmp_path_factory.mktemp(name)
+    (d / "config").mkdir()
+    if isinstance(config, dict):
+        (d / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    else:
+        shutil.copy(config, d / "config" / "config.yaml")
+    return d
+
+
+def _studies() -> dict[str, S.Study]:
+    return S.load_studies(yaml.safe_load(TEST_CONFIG.read_text()))
+
+
+def _basins() -> dict[str, S.BasinSpec]:
+    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    return S.load_basins(cfg, S.load_studies(cfg))
+
+
+def _parts(workdir: Path) -> list[Path]:
+    return sorted((workdir / "results" / "dataset").glob("study=*/col=*/part-0.parquet"))
+
+
+@pytest.fixture(scope="module")
+def run_a(tmp_path_factory):
+    d = _workdir(tmp_path_factory, "run_a")
+    t0 = time.perf_counter()
+    # Two threads per spine/column job (the rules default to one): run B, with
+    # one core and one thread, must give the same content.
+    r = snakemake(d, "--cores", "2", "--set-threads", "column=2", "spine=2")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "threads=2" in (d / "logs" / "tiny" / "col=0.log").read_text()
+    print(f"run A (--cores 2): {time.perf_counter() - t0:.1f} s")
+    return d
+
+
+@pytest.fixture(scope="module")
+def run_b(tmp_path_factory, run_a):
+    """--cores 1, SIGKILLed mid-job, then unlocked and rerun to completion."""
+    d = _workdir(tmp_path_factory, "run_b")
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+           "--directory", str(d), "--cores", "1"]
+    out = open(d / "interrupted.out", "w")
+    proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+    logs = d / "logs" / "tiny"
+    killed_in = None
+    deadline = time.monotonic() + 300
+    try:
+        while proc.poll() is None and time.monotonic() < deadline:
+            done = {p.parent.name for p in _parts(d) if "study=tiny" in str(p)}
+            started = {p.stem for p in logs.glob("col=*.log")} if logs.exists() else set()
+            running = started - done
+            if done and running:
+                killed_in = sorted(running)[0]
+                break
+            time.sleep(0.02)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=60)
+        out.close()
+    state = {
+        "killed_in": killed_in,
+        "parts": {p: p.stat().st_mtime_ns for p in _parts(d)},
+        "files": sorted(str(p.relative_to(d)) for p in (d / "results").rglob("*")
+                        if p.is_file()) if (d / "results").exists() else [],
+    }
+    # Readability right after the kill: every Parquet file is complete.
+    state["readable"] = {}
+    for p in (d / "results").rglob("*.parquet"):
+        state["readable"][str(p.relative_to(d))] = pq.read_table(p).num_rows
+    r = snakemake(d, "--unlock")
+    assert r.returncode == 0, r.stderr[-2000:]
+    t0 = time.perf_counter()
+    r = snakemake(d, "--cores", "1")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    print(f"run B rerun (--cores 1): {time.perf_counter() - t0:.1f} s")
+    state["rerun_stdout"] = r.stdout + r.stderr
+    return d, state
+
+
+# --- run A: the results ---------------------------------------------------------------
+
+def test_outputs_exist(run_a):
+    studies = _studies()
+    for name, st in studies.items():
+        assert (run_a / "results" / "studies" / f"{name}.parquet").is_file()
+        assert [p.parent.name for p in _parts(run_a) if f"study={name}/" in p.as_posix()] == \
+            [f"col={i}" for i in range(st.n_cols)]
+        if st.has_grid:
+            png = run_a / "results" / "figures" / f"{name}_stability.png"
+            assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Only integer keys in the dataset's paths.
+    for p in _parts(run_a):
+        assert re.fullmatch(r"study=[A-Za-z][\w-]*/col=\d+/part-0\.parquet",
+                            p.relative_to(run_a / "results" / "dataset").as_posix())
+    # Every job logged its progress.
+    assert "wrote 3 rows" in (run_a / "logs" / "tiny" / "col=1.log").read_text()
+
+
+def test_matches_expected_results(run_a):
+    for name in _studies():
+        actual = D.read_table(run_a / "results" / "studies" / f"{name}.parquet")
+        expected = D.read_csv(EXPECTED / f"{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9) == []
+    for name in _basins():
+        actual = D.read_table(run_a / "results" / "basins" / f"{name}.parquet")
+        expected = D.read_csv(EXPECTED / f"basin_{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9, keys=("i_a", "i_b")) == []
+
+
+def test_basin_slice(run_a):
+    for name, spec in _basins().items():
+        df = pd.read_parquet(run_a / "results" / "basins" / f"{name}.parquet")
+        assert list(zip(df.i_a, df.i_b)) == [(i, j) for i in range(spec.a.count)
+                                             for j in range(spec.b.count)]
+        assert set(df.outcome) <= {"converged", "walking", "fell", "invalid"}
+        centre = df[(df.delta_a == 0) & (df.delta_b == 0)]
+        assert list(centre.outcome) == ["converged"]          # q* itself
+        assert (df.loc[df.outcome == "fell", "reason"].str.len() > 0).all()
+        md = D.read_metadata(run_a / "results" / "basins" / f"{name}.parquet")
+        assert md["basin"] == spec.to_dict() and md["basin_hash"] == spec.config_hash
+        assert md["settings"]["n_steps"] == spec.n_steps
+        png = run_a / "results" / "figures" / f"{name}_basin.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_aggregate_is_sorted_complete_and_consistent(run_a):
+    for name, st in _studies().items():
+        df = pd.read_parquet(run_a / "results" / "studies" / f"{name}.parquet")
+        keys = list(zip(df.col, df.row))
+        assert keys == [(i, j) for i in range(st.n_cols) for j in range(st.n_rows)]
+        assert (df.study == name).all()
+        ok = df.status == "ok"
+        assert (df.stable == (ok & (df.max_abs_eigenvalue < 1) & (df.min_clearance > 0)
+                              & (df.min_normal_force > 0))).all()
+        assert df.loc[~ok, "max_abs_eigenvalue"].isna().all()
+        assert df.loc[ok, "phi"].notna().all()
+        assert (df.reason.str.len() > 0).all()
+        if st.has_grid:
+            a, b = st.axes
+            assert (df[a.param] == [a.values()[i] for i in df.col]).all()
+            assert (df[b.param] == [b.values()[j] for j in df.row]).all()
+    tiny = pd.read_parquet(run_a / "results" / "studies" / "tiny.parquet")
+    # W = 0.24 is past the fold: the whole row is not reached, the job succeeded.
+    assert (tiny.loc[tiny.row == 0, "status"] == "not_reached").all()
+    assert (tiny.loc[tiny.row > 0, "status"] == "ok").all()
+
+
+def test_metadata(run_a):
+    studies = _studies()
+    for name, st in studies.items():
+        for path in [run_a / "results" / "studies" / f"{name}.parquet",
+                     *[p for p in _parts(run_a) if f"study={name}/" in p.as_posix()]]:
+            md = D.read_metadata(path)
+            assert md["config_hash"] == st.config_hash
+            assert md["study"] == name
+            assert md["tolerances"] == st.solver.as_dict()
+            assert md["package_version"]
+            assert "git_commit" in md
+            assert not any("time" in k or "date" in k for k in md)
+        part = D.read_metadata(_parts(run_a)[0])
+        assert part["kind"] == "column" and isinstance(part["col"], int)
+
+
+def test_reproduction_of_the_paper(run_a):
+    rep = pd.read_csv(run_a / "results" / "reproduction" / "paper.csv")
+    assert set(rep.quantity) >= {"phi", "period", "max_abs_eigenvalue"}
+    assert rep.ok.all(), rep
+
+
+def test_second_invocation_has_nothing_to_do(run_a):
+    r = snakemake(run_a, "--cores", "2", "--dry-run")
+    assert r.returncode == 0
+    assert "Nothing to be done" in r.stdout + r.stderr
+
+
+# --- run B: interrupted, resumed, other core count ---------------------------------------
+
+def test_interrupted_run_leaves_no_partial_parquet(run_b):
+    d, state = run_b
+    assert state["killed_in"] is not None, "the run finished before it could be killed"
+    # Every Parquet file present right after the kill was complete and readable...
+    assert state["readable"]
+    for rel, n in state["readable"].items():
+        assert n >= 1, rel
+    # ... and the killed column has no file at all (only, possibly, a hidden temp file).
+    killed = d / "results" / "dataset" / "study=tiny" / state["killed_in"] / "part-0.parquet"
+    assert killed not in state["parts"]
+    assert not any(f.endswith(".parquet") and "/." in "/" + f for f in state["files"])
+
+
+def test_rerun_completes_only_what_is_missing(run_b):
+    d, state = run_b
+    for p, mtime in state["parts"].items():
+        assert p.stat().st_mtime_ns == mtime, f"{p} was recomputed"
+    assert re.search(r"warm_cache\s+1", state["rerun_stdout"]) is None
+    assert len(_parts(d)) == sum(s.n_cols for s in _studies().values())
+
+
+def test_rerun_and_cores_give_identical_content(run_a, run_b):
+    d, _ = run_b
+    for name in _studies():
+        a = D.read_table(run_a / "results" / "studies" / f"{name}.parquet")
+        b = D.read_table(d / "results" / "studies" / f"{name}.parquet")
+        assert D.tables_equal(a, b), name
+        ma, mb = D.read_metadata(a), D.read_metadata(b)
+        for m in (ma, mb):
+            m.pop("git_commit", None)
+            m.pop("git_dirty", None)
+        assert ma == mb
+    for name in _basins():
+        a = D.read_table(run_a / "results" / "basins" / f"{name}.parquet")
+        b = D.read_table(d / "results" / "basins" / f"{name}.parquet")
+        assert D.tables_equal(a, b), name
+    pa_ = {p.relative_to(run_a): D.read_table(p) for p in _parts(run_a)}
+    pb_ = {p.relative_to(d): D.read_table(p) for p in _parts(d)}
+    assert pa_.keys() == pb_.keys()
+    assert all(D.tables_equal(pa_[k], pb_[k]) for k in pa_)
+
+
+# --- query examples ---------------------------------------------------------------------
+
+def _examples() -> list[tuple[str, str]]:
+    """Python blocks marked ``<!-- query-example -->`` in docs/workflow.md and README.md."""
+    out = []
+    for doc in (ROOT / "docs" / "workflow.md", ROOT / "README.md"):
+        if not doc.exists():
+            continue
+        text = doc.read_text()
+        for m in re.finditer(r"<!-- query-example -->\s*```python\n(.*?)```", text, re.S):
+            out.append((f"{doc.name}:{text[:m.start()].count(chr(10)) + 1}", m.group(1)))
+    return out
+
+
+def test_docs_have_query_examples():
+    names = [n for n, _ in _examples()]
+    assert sum(n.startswith("workflow.md") for n in names) >= 3
+    codes = "\n".join(c for _, c in _examples())
+    for lib in ("pandas", "pyarrow.dataset", "duckdb"):
+        assert f"import {lib}" in codes
+
+
+@pytest.mark.parametrize("name, code", _examples(), ids=[n for n, _ in _examples()])
+def test_query_example(run_a, name, code, monkeypatch):
+    """Each example leaves ``result``: the stable gaits with alpha < 0.07, sorted by
+    max|lambda|; checked against plain filtering of the aggregated files."""
+    monkeypatch.chdir(run_a)
+    ns: dict = {}
+    exec(compile(code, name, "exec"), ns)
+    result = ns["result"]
+    if not isinstance(result, pd.DataFrame):
+        result = result.to_pandas()
+    agg = pd.concat([pd.read_parquet(p) for p in
+                     sorted((run_a / "results" / "studies").glob("*.parquet"))])
+    want = agg[agg.stable & (agg.alpha < 0.07)].sort_values("max_abs_eigenvalue")
+    assert len(want) > 0
+    assert list(result["max_abs_eigenvalue"]) == list(want["max_abs_eigenvalue"])
+    assert [str(s) for s in result["study"]] == list(want["study"])
+    assert [int(c) for c in result["col"]] == list(want["col"])
+    assert [int(r) for r in result["row"]] == list(want["row"])
+
+
+# --- configs -----------------------------------------------------------------------------
+
+def test_lint_is_clean(tmp_path_factory):
+    d = _workdir(tmp_path_factory, "lint", ROOT / "config" / "config.yaml")
+    r = snakemake(d, "--lint", timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "Congratulations" in r.stdout + r.stderr
+
+
+def test_dry_run_of_the_default_config(tmp_path_factory):
+    d = _workdir(tmp_path_factory, "dry", ROOT / "config" / "config.yaml")
+    r = snakemake(d, "--dry-run", "--cores", "2")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    studies = S.load_studies(cfg)
+    n_cols = sum(s.n_cols for s in studies.values())
+    assert re.search(rf"column\s+{n_cols}\b", r.stdout), r.stdout[-2000:]
+    assert not (d / "results").exists()
+
+
+def _bad(edit):
+    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    edit(cfg)
+    return cfg
+
+
+BAD_CONFIGS = {
+    "unknown preset": (lambda c: c["studies"]["tiny"]["seed"].update(preset="colman2001"),
+                       "unknown preset 'colman2001'"),
+    "unknown parameter": (lambda c: c["studies"]["tiny"]["grid"][1].update(param="Wx"),
+                          "'Wx' is not one of"),
+    "stop < start": (lambda c: c["studies"]["tiny"]["grid"][0].update(stop=0.05),
+                     "stop 0.05 < start 0.066"),
+    "count < 1": (lambda c: c["studies"]["tiny"]["grid"][0].update(count=0),
+                  "0 is less than the minimum of 1"),
+    "unknown key": (lambda c: c["studies"]["tiny"].update(gird=[]), "'gird' was unexpected"),
+    "wrong type": (lambda c: c["studies"]["tiny"]["grid"][0].update(count="3"),
+                   "'3' is not of type 'integer'"),
+    "basin of no study": (lambda c: c["basins"]["paper_tiny"].update(study="papr"),
+                          "'papr' is not a study"),
+}
+
+
+def test_bad_configs_fail_before_any_job(tmp_path_factory):
+    procs = {}
+    for label, (edit, _) in BAD_CONFIGS.items():
+        d = _workdir(tmp_path_factory, "bad", _bad(edit))
+        cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+               "--directory", str(d), "--cores", "1"]
+        procs[label] = (d, subprocess.Popen(cmd, stdout=subprocess.PIPE,
+                                            stderr=subprocess.STDOUT, text=True))
+    for label, (d, proc) in procs.items():
+        out, _ = proc.communicate(timeout=300)
+        assert proc.returncode != 0, label
+        assert BAD_CONFIGS[label][1] in out, (label, out[-2000:])
+        assert not (d / "results").exists(), label
+        assert not (d / "logs").exists(), label

@@ -1,0 +1,35 @@
+# Example SLURM profile (adapt partition/account/limits to your cluster):
+#
+#   pip install snakemake-executor-plugin-slurm
+#   snakemake --workflow-profile workflow/profiles/slurm
+#
+# Every job imports passivewalk, so the package must be installed in the
+# environment the jobs start in (or use --software-deployment-method conda
+# with workflow/envs/passivewalk.yaml).  The numba cache
+# (~/.cache/passivewalk, or $PASSIVEWALK_CACHE_DIR) must be on a file system
+# the nodes share; the warm_cache rule fills it once, on a compute node.
+executor: slurm
+jobs: 100                   # concurrent jobs in the queue
+latency-wait: 60            # shared file systems are slow to show new files
+retries: 1
+keep-going: true
+rerun-incomplete: true
+default-resources:
+  slurm_partition: "standard"
+  # slurm_account: "my_account"
+  runtime: 10               # minutes
+  mem_mb: 1000
+set-resources:
+  warm_cache:
+    runtime: 15             # first compilation: ~1 min
+  spine:
+    runtime: 30
+  column:
+    runtime: 30             # 41 points: seconds; folds cost more
+    mem_mb: 1500
+set-threads:
+  # 2: the two directions (up/down from the spine) run concurrently, halving a
+  # long column's wall time.  Locally 1 is better (a job's ~2 s of start-up
+  # dominates a 41-point column, and two 1-thread jobs overlap it).
+  column: 2
+  spine: 2
