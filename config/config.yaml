@@ -12,6 +12,7 @@ solver:            # tolerances (these are the defaults)
   newton_tol: 1.0e-12   # max |P(q) - q| of a fixed point
   max_rel_step: 0.02    # continuation: largest relative first step
   min_ds: 1.0e-4        # continuation: smallest path step before giving up
+  allow_scuff: true     # follow gaits past a mid-swing scuff (they are marked not stable)
 
 studies:
   paper:

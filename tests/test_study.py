@@ -11,6 +11,8 @@ from passivewalk import study as S
 from passivewalk.dataset import DETERMINISTIC_EXCLUDE, STATE_NAMES
 
 BASE = {
+    # Physical branches: a mid-swing scuff ends a branch (the W = 0.24 row below).
+    "solver": {"allow_scuff": False},
     "studies": {
         "paper": {"seed": {"preset": "coleman2001"}},
         "tiny": {
@@ -163,7 +165,7 @@ def test_column_rows_and_lost_branch(tiny, spine):
     rows = S.solve_column(tiny, 1, spine[1], threads=2)
     assert [r["row"] for r in rows] == [0, 1, 2]
     lost, mid, top = rows
-    # W = 0.24 lies past the fold near W ~ 0.26: a row with the reason, no gait.
+    # W = 0.24 lies past a mid-swing scuff near W ~ 0.26: a row with the reason, no gait.
     assert lost["status"] == "not_reached" and not lost["stable"]
     assert "continuation stopped" in lost["reason"]
     assert lost.get("phi") is None and lost.get("max_abs_eigenvalue") is None
@@ -239,3 +241,15 @@ def test_basin_slice_of_the_seed(studies):
     table, _ = S.solve_basin(spec, studies["paper"], failed)
     assert set(table.outcome) == {"invalid"} and set(table.status) == {"no_gait"}
     assert table.reason.str.contains("no seed gait: fell").all()
+
+
+def test_default_solver_follows_past_a_scuff():
+    cfg = _cfg()
+    del cfg["solver"]                      # default: allow_scuff = True
+    st = S.load_studies(cfg)["tiny"]
+    assert st.solver.allow_scuff is True
+    seed = S.solve_seed(st)
+    spine = S.solve_spine(st, seed)
+    rows = S.solve_column(st, 1, spine[1])
+    lost = rows[0]
+    assert lost["status"] == "ok" and lost["min_clearance"] < 0 and not lost["stable"]

@@ -190,9 +190,15 @@ def test_aggregate_is_sorted_complete_and_consistent(run_a):
             assert (df[a.param] == [a.values()[i] for i in df.col]).all()
             assert (df[b.param] == [b.values()[j] for j in df.row]).all()
     tiny = pd.read_parquet(run_a / "results" / "studies" / "tiny.parquet")
-    # W = 0.24 is past the fold: the whole row is not reached, the job succeeded.
-    assert (tiny.loc[tiny.row == 0, "status"] == "not_reached").all()
-    assert (tiny.loc[tiny.row > 0, "status"] == "ok").all()
+    # alpha = 0.015 is past a fold (near alpha = 0.0186): that spine point and so the
+    # whole column are not reached, and the jobs succeeded.
+    assert (tiny.loc[tiny.col == 0, "status"] == "not_reached").all()
+    assert (tiny.loc[tiny.col > 0, "status"] == "ok").all()
+    # W = 0.24: unstable gaits; at alpha = 0.074 past a mid-swing scuff, followed
+    # (allow_scuff) to a gait with negative clearance.
+    low = tiny[(tiny.col > 0) & (tiny.row == 0)]
+    assert not low.stable.any()
+    assert (low[low.col == 2].min_clearance < 0).all()
 
 
 def test_metadata(run_a):
@@ -340,8 +346,8 @@ BAD_CONFIGS = {
                        "unknown preset 'colman2001'"),
     "unknown parameter": (lambda c: c["studies"]["tiny"]["grid"][1].update(param="Wx"),
                           "'Wx' is not one of"),
-    "stop < start": (lambda c: c["studies"]["tiny"]["grid"][0].update(stop=0.05),
-                     "stop 0.05 < start 0.066"),
+    "stop < start": (lambda c: c["studies"]["tiny"]["grid"][0].update(stop=0.01),
+                     "stop 0.01 < start 0.015"),
     "count < 1": (lambda c: c["studies"]["tiny"]["grid"][0].update(count=0),
                   "0 is less than the minimum of 1"),
     "unknown key": (lambda c: c["studies"]["tiny"].update(gird=[]), "'gird' was unexpected"),

@@ -6,11 +6,11 @@ studies:
     seed:
       preset: coleman2001
   tiny:
-    description: 3 x 3 slope x hip width; the W = 0.24 row is past a fold (not_reached)
+    description: 3 x 3 slope x hip width; alpha = 0.015 is past a fold (not_reached), W = 0.24 past a scuff (not stable)
     seed:
       preset: coleman2001
     grid:
-      - {param: alpha, start: 0.066, stop: 0.074, count: 3}
+      - {param: alpha, start: 0.015, stop: 0.074, count: 3}
       - {param: W, start: 0.24, stop: 0.42, count: 3}
 basins:
   paper_tiny:

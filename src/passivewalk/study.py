@@ -28,6 +28,8 @@ for the columns and units.  This module does no Snakemake-specific work; the
 
 from __future__ import annotations
 
+import dataclasses
+
 import contextlib
 import functools
 import hashlib
@@ -88,6 +90,9 @@ class SolverSettings:
     newton_tol : max |P(q) - q| accepted as a fixed point.
     max_rel_step, min_ds : continuation's largest relative first step and
         smallest path step (:func:`passivewalk.continuation.continue_gait`).
+    allow_scuff : follow gaits past a mid-swing scuff (``Options.allow_scuff``):
+        such gaits get min_clearance < 0 and stable = False instead of ending the
+        branch, so stability maps show max|lambda| there too.  Default True.
     """
 
     rtol: float = 1e-12
@@ -99,6 +104,7 @@ class SolverSettings:
     newton_tol: float = 1e-12
     max_rel_step: float = 0.02
     min_ds: float = 1e-4
+    allow_scuff: bool = True
 
     def __post_init__(self) -> None:
         for name in ("newton_tol", "max_rel_step", "min_ds"):
@@ -110,12 +116,15 @@ class SolverSettings:
             self.options()
         except ValueError as exc:
             raise StudyConfigError(f"solver: {exc}") from None
+        if not isinstance(self.allow_scuff, bool):
+            raise StudyConfigError(f"solver.allow_scuff: must be true or false, got "
+                                   f"{self.allow_scuff!r}")
 
     def options(self) -> Options:
         """The step-map options."""
         return Options(rtol=self.rtol, atol=self.atol, t_max=self.t_max,
                        max_steps=self.max_steps, hip_min=self.hip_min,
-                       ground_tol=self.ground_tol)
+                       ground_tol=self.ground_tol, allow_scuff=self.allow_scuff)
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -937,8 +946,9 @@ def solve_basin(spec: BasinSpec, study: Study, seed: Mapping[str, Any], threads:
     res = slice_grid(_state_of(seed), _params_of(seed), spec.a.coord, (spec.a.start, spec.a.stop),
                      spec.a.count, spec.b.coord, (spec.b.start, spec.b.stop), spec.b.count,
                      n_steps=spec.n_steps, conv_tol=spec.conv_tol,
-                     options=study.solver.options(), threads=threads,
-                     progress=lambda msg: log.info("%s", msg))
+                     # a basin probe is physical: a scuff is a fall, whatever the study allows
+                     options=dataclasses.replace(study.solver.options(), allow_scuff=False),
+                     threads=threads, progress=lambda msg: log.info("%s", msg))
     table = res.table.copy()
     table["outcome"] = table["outcome"].astype(str)
     summary = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)

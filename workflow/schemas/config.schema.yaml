@@ -54,6 +54,9 @@ $defs:
       newton_tol: {$ref: "#/$defs/positive"}
       max_rel_step: {$ref: "#/$defs/positive"}
       min_ds: {$ref: "#/$defs/positive"}
+      allow_scuff:
+        description: follow gaits past a mid-swing scuff (min_clearance < 0, not stable)
+        type: boolean
   axis:
     type: object
     additionalProperties: false
