@@ -227,6 +227,10 @@ def table_from_frame(frame, metadata: Mapping[str, Any] | None) -> pa.Table:
     return table.replace_schema_metadata(md)
 
 
+class DatasetError(ValueError):
+    """A dataset file cannot be read or written; the message names the file."""
+
+
 def _tmp_name(path: Path) -> Path:
     # Hidden (leading dot) and not ending in .parquet: pyarrow.dataset ignores
     # files starting with '.', and '*.parquet' globs (duckdb) do not match.
@@ -255,11 +259,16 @@ def write_table_atomic(table: pa.Table, path: str | os.PathLike) -> Path:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             tmp.unlink()
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError):
+            # e.g. a full disk (ENOSPC): say which file, keep the errno; nothing partial is left
+            raise OSError(exc.errno, f"cannot write {path}: {exc.strerror or exc}; "
+                          "no partial file was left, the previous file (if any) is unchanged"
+                          ) from exc
         raise
     try:  # make the rename itself durable
         dfd = os.open(path.parent, os.O_RDONLY)
@@ -273,8 +282,16 @@ def write_table_atomic(table: pa.Table, path: str | os.PathLike) -> Path:
 
 
 def read_table(path: str | os.PathLike) -> pa.Table:
-    """One Parquet file as an Arrow table (schema metadata kept)."""
-    return pq.read_table(path)
+    """One Parquet file as an Arrow table (schema metadata kept).
+
+    A missing, truncated or corrupt file raises :class:`DatasetError` naming it."""
+    try:
+        return pq.read_table(path)
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: no such dataset file") from None
+    except (pa.ArrowException, OSError) as exc:
+        raise DatasetError(f"{path}: not a readable Parquet file ({exc}); delete it and "
+                           "rerun the job that writes it") from None
 
 
 def read_metadata(path_or_table: str | os.PathLike | pa.Table | pa.Schema) -> dict:
