@@ -1,17 +1,25 @@
 # passivewalk study pipeline: seed gait -> spine -> grid columns -> Parquet dataset.
 #
 #   snakemake --cores 2                      # the default study (config/config.yaml)
+#   snakemake --cores 2 --config configfile=my.yaml   # another config file
 #   snakemake --cores 2 --directory .test    # the CI study (.test/config/config.yaml)
 #
 # See docs/workflow.md for the layout, the config and the dataset's columns.
 
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
+
+from passivewalk.configio import ConfigFileError, merge_config
 
 min_version("9.0")
 
-
-configfile: "config/config.yaml"
-
+# The config is read with yaml.safe_load (passivewalk.configio), not with
+# Snakemake's configfile loader (YTE templating could run code): the file is
+# config/config.yaml, or `--config configfile=PATH`.
+try:
+    merge_config(config)
+except ConfigFileError as exc:
+    raise WorkflowError(str(exc)) from None
 
 validate(config, "workflow/schemas/config.schema.yaml")
 

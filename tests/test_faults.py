@@ -246,3 +246,28 @@ def test_no_eval_exec_or_pickle_of_inputs():
             for i, line in enumerate(p.read_text().splitlines(), 1)
             if pattern.search(line) and not line.lstrip().startswith("#")]
     assert not hits, hits
+
+
+def test_config_is_read_safely(tmp_path):
+    from passivewalk.configio import ConfigFileError, load_config_yaml, merge_config
+    evil = tmp_path / "evil.yaml"
+    evil.write_text("__use_yte__: true\nstudies:\n  x:\n    seed:\n      preset: ?'coleman' + '2001'\n")
+    with pytest.raises(ConfigFileError, match="__use_yte__"):
+        load_config_yaml(evil)
+    obj = tmp_path / "obj.yaml"
+    obj.write_text("studies: !!python/object/apply:os.system ['echo pwned']\n")
+    with pytest.raises(ConfigFileError, match="not valid YAML"):
+        load_config_yaml(obj)
+    cfg = {"configfile": str(TEST_CONFIG), "figures": False}
+    merge_config(cfg)
+    assert cfg["figures"] is False and "tiny" in cfg["studies"] and "configfile" not in cfg
+    r = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+                        "--directory", str(tmp_path), "--cores", "1", "-n",
+                        "--config", f"configfile={evil}"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode != 0 and "__use_yte__" in (r.stdout + r.stderr)
+    r = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+                        "--directory", str(tmp_path), "--cores", "1", "-n",
+                        "--config", f"configfile={TEST_CONFIG}"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
