@@ -28,8 +28,16 @@ def gait(walker, preset):
     return fp
 
 
+#: property-based cases run, by test family (filled by the hypothesis tests)
+CASES: dict[str, int] = {}
+
+
+def count_case(name: str) -> None:
+    CASES[name] = CASES.get(name, 0) + 1
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
-    cases = getattr(config, "_robustness_cases", None)
+    cases = CASES
     if cases:
         total = sum(cases.values())
         parts = ", ".join(f"{k}: {v}" for k, v in cases.items())

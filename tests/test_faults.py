@@ -31,6 +31,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from conftest import count_case
 from passivewalk import dataset as D
 from passivewalk import study as S
 
@@ -189,6 +190,7 @@ def test_random_config_edits_fail_naming_the_key(edits):
     import copy
     from snakemake.exceptions import WorkflowError
     from jsonschema import ValidationError
+    count_case("config edits")
     cfg = copy.deepcopy(BASE)
     for path, value in edits:
         d = cfg

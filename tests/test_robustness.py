@@ -17,16 +17,11 @@ from passivewalk import STATUS_NAMES, Options, Walker, find_fixed_point, get_pre
 from passivewalk.cli import main
 from passivewalk.parameters import PARAM_NAMES, ParameterError, Parameters
 
+from conftest import count_case as count  # noqa: E402
+
 PRESET = get_preset("coleman2001")
 BASE = PRESET.params.as_dict()
 STATE = np.array(PRESET.state)
-CASES = {}
-
-
-def count(name):
-    CASES[name] = CASES.get(name, 0) + 1
-
-
 any_float = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True, width=64),
     st.floats(min_value=-1e3, max_value=1e3),
@@ -141,9 +136,3 @@ def test_cli_never_tracebacks(argv):
         assert e.code in (0, None)
         return
     assert code in (0, 1, 2)
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _report_counts(request):
-    yield
-    request.config._robustness_cases = dict(CASES)
