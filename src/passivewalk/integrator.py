@@ -72,19 +72,26 @@ def _f(mode, y, p, out, W):
 
 
 @jit
-def _rk_step(mode, y, f, h, p, K, y_new, f_new, W, tmp):
-    """One DOP853 step of size h from (y, f); stages into K[0:13]. Returns error norm
-    (unscaled combination, scaled later)."""
+def _stages(mode, y, h, p, K, s0, s1, W, tmp):
+    """Runge-Kutta stages s0 .. s1-1 into K from the earlier ones (tableau A)."""
     n = y.shape[0]
-    for i in range(n):
-        K[0, i] = f[i]
-    for s in range(1, N_STAGES):
+    for s in range(s0, s1):
         for i in range(n):
             acc = 0.0
             for j in range(s):
                 acc += A[s, j] * K[j, i]
             tmp[i] = y[i] + h * acc
         _f(mode, tmp, p, K[s], W)
+
+
+@jit
+def _rk_step(mode, y, f, h, p, K, y_new, f_new, W, tmp):
+    """One DOP853 step of size h from (y, f); stages into K[0:13]. Returns error norm
+    (unscaled combination, scaled later)."""
+    n = y.shape[0]
+    for i in range(n):
+        K[0, i] = f[i]
+    _stages(mode, y, h, p, K, 1, N_STAGES, W, tmp)
     for i in range(n):
         acc = 0.0
         for j in range(N_STAGES):
@@ -120,13 +127,7 @@ def _error_norm(y, y_new, K, h, rtol, atol):
 def _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp):
     """Dense-output coefficients Fd (7, n) for the accepted step y -> y_new."""
     n = y.shape[0]
-    for s in range(N_STAGES + 1, N_EXT):
-        for i in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += A[s, j] * K[j, i]
-            tmp[i] = y[i] + h * acc
-        _f(mode, tmp, p, K[s], W)
+    _stages(mode, y, h, p, K, N_STAGES + 1, N_EXT, W, tmp)
     for i in range(n):
         dy = y_new[i] - y[i]
         Fd[0, i] = dy
