@@ -8,7 +8,7 @@ import pytest
 
 from passivewalk.cli import main
 
-COMMANDS = ["reproduce", "fixed-point", "step", "bench"]
+COMMANDS = ["reproduce", "fixed-point", "step", "bench", "plot-gait", "basin-slice"]
 
 
 def run(*args):
