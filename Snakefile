@@ -1,4 +1,5 @@
-# passivewalk study pipeline: seed gait -> spine -> grid columns -> Parquet dataset.
+# passivewalk study pipeline: seed gait -> spine -> grid columns -> Parquet dataset;
+# basins, figures and an animation of the gaits -> results/report.html.
 #
 #   snakemake --cores 2                      # the default study (config/config.yaml)
 #   snakemake --cores 2 --config configfile=my.yaml   # another config file
@@ -28,6 +29,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/study.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/basin.smk"
+include: "workflow/rules/gait.smk"
 
 
 rule all:

@@ -1,5 +1,7 @@
 """Regenerate .test/expected/*.csv from a fresh run of the CI study
-(studies: <study>.csv; basin slices: basin_<name>.csv).
+(studies: <study>.csv; basin slices: basin_<name>.csv, their summary:
+basin_summary.csv; ray sets: rays_<name>.csv; decay of perturbations of a
+gait: decay_<study>.csv).
 
     python .test/make_expected.py            # runs snakemake in a temporary directory
 
@@ -34,6 +36,12 @@ def main() -> int:
             print(f"wrote {dest.relative_to(ROOT)}")
         for f in sorted((Path(tmp) / "results" / "basins").glob("*.parquet")):
             dest = to_csv(read_table(f), out / f"basin_{f.stem}.csv")
+            print(f"wrote {dest.relative_to(ROOT)}")
+        for f in sorted((Path(tmp) / "results" / "basins" / "rays").glob("*.parquet")):
+            dest = to_csv(read_table(f), out / f"rays_{f.stem}.csv")
+            print(f"wrote {dest.relative_to(ROOT)}")
+        for f in sorted((Path(tmp) / "results" / "gaits").glob("*_decay.parquet")):
+            dest = to_csv(read_table(f), out / f"decay_{f.stem[:-len('_decay')]}.csv")
             print(f"wrote {dest.relative_to(ROOT)}")
     return 0
 

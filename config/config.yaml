@@ -36,13 +36,39 @@ studies:
       - {param: alpha, start: 0.02, stop: 0.10, count: 41}
       - {param: R1, start: 0.0, stop: 0.30, count: 41}
 
-basins:              # basin slices of a study's seed gait (passivewalk.basin)
+basins:              # basin slices of a study's seed gait (passivewalk.basin.slice_grid)
   paper_psi_dpsi:
     description: bank x bank-rate perturbations of the paper's gait
     study: paper
-    a: {coord: psi, start: -0.005, stop: 0.005, count: 41}    # rad
-    b: {coord: dpsi, start: -0.02, stop: 0.02, count: 41}     # rad / sqrt(l/g)
+    a: {coord: psi, start: -0.015, stop: 0.015, count: 41}    # rad
+    b: {coord: dpsi, start: -0.015, stop: 0.015, count: 41}   # rad / sqrt(l/g)
+    n_steps: 80
+  paper_theta_dtheta:
+    description: stance-pitch x pitch-rate perturbations of the paper's gait
+    study: paper
+    a: {coord: theta_st, start: -0.05, stop: 0.05, count: 41}     # rad
+    b: {coord: dtheta_st, start: -0.06, stop: 0.06, count: 41}    # rad / sqrt(l/g)
     n_steps: 80
 
+rays:                # basin radii along random rays (passivewalk.basin.ray_radii)
+  paper_rays:
+    description: basin radii of the paper's gait along 64 random directions
+    study: paper
+    k: 64            # rays in all
+    batch_size: 32   # rays per job (batch i: ray_offset = 32 i)
+    seed: 0          # directions: numpy.random.default_rng(seed)
+    r_max: 0.6       # samples r_max j / n_samples (radius in units of the gait's excursions)
+    n_samples: 24
+    n_bisect: 6
+    n_steps: 80
+
+gaits:               # figures of a study's seed gait
+  paper:
+    steps: 2         # Fig. 2 of the paper: two steps
+    decay:           # perturbations of q* followed for n_steps steps, against max|lambda|^n
+      n_steps: 60
+      perturbations: [{psi: 0.002}, {theta_st: 0.01}, {dphi: 0.01}]
+    animation: {steps: 6, fps: 15}
+
 reproduce: [paper]   # compared with the published q*, period and max|lambda|
-figures: true        # a stability map per grid study, a figure per basin slice (PNG)
+figures: true        # figures, the animation and results/report.html (false: data only)

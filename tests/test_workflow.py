@@ -12,7 +12,10 @@ variant once per session (module-scoped fixtures):
   identical to run A's (a second run, other core count, same bytes of data);
 * a dry run of the default config, ``--lint``, and bad configs that must fail
   before any job runs, naming the problem;
-* the query examples of docs/workflow.md (and README.md, once copied there).
+* the query examples of docs/workflow.md (and README.md, once copied there);
+* the basins (slices, ray batches, their summary), the figures, the animation
+  and results/report.html of run A: links and images resolve, captions and
+  provenance are there, the HTML parses; ``snakemake --report`` works on it.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import signal
 import subprocess
 import sys
 import time
+from html.parser import HTMLParser
 from pathlib import Path
 
 import pandas as pd
@@ -64,6 +68,29 @@ def _studies() -> dict[str, S.Study]:
 def _basins() -> dict[str, S.BasinSpec]:
     cfg = yaml.safe_load(TEST_CONFIG.read_text())
     return S.load_basins(cfg, S.load_studies(cfg))
+
+
+def _rays() -> dict[str, S.RaySpec]:
+    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    return S.load_rays(cfg, S.load_studies(cfg))
+
+
+def _gaits() -> dict[str, S.GaitFigures]:
+    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    return S.load_gaits(cfg, S.load_studies(cfg))
+
+
+def _figures(workdir: Path) -> list[Path]:
+    """Every figure and animation the CI study must produce."""
+    fig = workdir / "results" / "figures"
+    out = [fig / f"{n}_stability.{x}" for n, s in _studies().items() if s.has_grid
+           for x in ("png", "svg")]
+    out += [fig / f"{n}_basin.{x}" for n in _basins() for x in ("png", "svg")]
+    out += [fig / f"{n}_rays.{x}" for n in _rays() for x in ("png", "svg")]
+    out += [fig / f"{n}_{k}.{x}" for n in _gaits() for k in ("gait", "eigenvalues", "decay")
+            for x in ("png", "svg")]
+    out += [fig / f"{n}_walker.gif" for n in _gaits()]
+    return out
 
 
 def _parts(workdir: Path) -> list[Path]:
@@ -173,6 +200,132 @@ def test_basin_slice(run_a):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_rays_summary_and_decay_match_expected(run_a):
+    res = run_a / "results"
+    for name in _rays():
+        actual = D.read_table(res / "basins" / "rays" / f"{name}.parquet")
+        expected = D.read_csv(EXPECTED / f"rays_{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9, keys=("ray",)) == []
+    actual = D.read_table(res / "basins" / "summary.parquet")
+    expected = D.read_csv(EXPECTED / "basin_summary.csv")
+    assert D.compare_tables(actual, expected, tol=1e-9, keys=("kind", "name")) == []
+    for name in _gaits():
+        actual = D.read_table(res / "gaits" / f"{name}_decay.parquet")
+        expected = D.read_csv(EXPECTED / f"decay_{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9, keys=("label", "step")) == []
+
+
+def test_ray_batches_and_summary(run_a):
+    res = run_a / "results" / "basins"
+    for name, spec in _rays().items():
+        assert spec.n_batches >= 2          # the CI study exercises the batch offsets
+        parts = sorted((res / "rays" / name).glob("batch=*/part-0.parquet"))
+        assert [p.parent.name for p in parts] == [f"batch={i}" for i in range(spec.n_batches)]
+        for i, p in enumerate(parts):
+            md = D.read_metadata(p)
+            assert md["kind"] == "ray_batch" and md["batch"] == i
+            assert md["settings"]["ray_offset"] == spec.batch(i)[0]
+            assert "batch" not in pq.read_schema(p).names       # hive key: in the path only
+        rays = pd.read_parquet(res / "rays" / f"{name}.parquet")
+        assert list(rays.ray) == list(range(spec.k))
+        assert list(rays.batch) == [r // spec.batch_size for r in rays.ray]
+        assert (rays.status == "ok").all() and (rays.reason.str.len() > 0).all()
+        assert ((rays.radius > 0) & (rays.radius <= spec.r_max)).all()
+        assert ((rays.radius < rays.radius_hi) | rays.censored).all()
+        md = D.read_metadata(res / "rays" / f"{name}.parquet")
+        assert md["rays"] == spec.to_dict() and md["rays_hash"] == spec.config_hash
+        assert md["summary"]["n_rays"] == spec.k
+        assert md["summary"]["radius_median"] == pytest.approx(rays.radius.median())
+        log = (run_a / "logs" / "basins" / "rays" / name / "batch=0.log").read_text()
+        assert "basin rays:" in log and "simulated" in log          # progress in the log
+    summary = pd.read_parquet(res / "summary.parquet")
+    assert sorted(zip(summary.kind, summary.name)) == sorted(
+        [("slice", n) for n in _basins()] + [("rays", n) for n in _rays()])
+    for name in _basins():
+        cells = pd.read_parquet(res / f"{name}.parquet")
+        row = summary[(summary.kind == "slice") & (summary.name == name)].iloc[0]
+        assert row.converged_fraction == pytest.approx((cells.outcome == "converged").mean())
+        assert row.n == len(cells)
+    rays_row = summary[summary.kind == "rays"].iloc[0]
+    for stat in ("radius_median", "radius_mean", "radius_min", "radius_q25", "radius_q75",
+                 "n_censored", "n_not_star_shaped", "converged_fraction"):
+        assert pd.notna(rays_row[stat]), stat
+    assert D.read_metadata(res / "summary.parquet")["kind"] == "basin_summary"
+
+
+def test_figures_and_animation(run_a):
+    magic = {".png": b"\x89PNG\r\n\x1a\n", ".svg": b"<?xml", ".gif": b"GIF89a"}
+    for f in _figures(run_a):
+        assert f.read_bytes()[:len(magic[f.suffix])] == magic[f.suffix], f
+    for name in _gaits():
+        gif = run_a / "results" / "figures" / f"{name}_walker.gif"
+        assert gif.stat().st_size < 5e6
+        assert "animation: frame" in (run_a / "logs" / name / "animation.log").read_text()
+    # No temporary figure files left behind.
+    assert not [p for p in (run_a / "results" / "figures").iterdir()
+                if p.name.startswith(".")]
+
+
+def check_report(path: Path) -> str:
+    """The report's checks (passivewalk.report.check_report), and independently:
+    every <img src> an embedded PNG or GIF, every relative <a href> an existing file."""
+    import base64
+    from passivewalk import report as R
+    assert R.check_report(path) == []
+    text = path.read_text(encoding="utf-8")
+    HTMLParser().feed(text)                                   # parses
+    srcs = re.findall(r'<img src="([^"]*)"', text)
+    assert srcs
+    for src in srcs:
+        kind, data = re.fullmatch(r"data:image/(png|gif);base64,(.*)", src).groups()
+        assert base64.b64decode(data)[:3] == {"png": b"\x89PN", "gif": b"GIF"}[kind]
+    for href in re.findall(r'<a href="([^"#][^"]*)"', text):
+        assert (path.parent / href).is_file(), href
+    return text
+
+
+def test_report(run_a, tmp_path, monkeypatch):
+    from passivewalk import report as R
+    report = run_a / "results" / "report.html"
+    text = check_report(report)
+    # every figure, the tables, their captions, the numbers and the provenance
+    for needle in ("Table 1.", "Figure 1.", "Stability map of study", "Fig. 2",
+                   "Eigenvalues of the step map", "Decay of perturbations", "walking",
+                   "Basin slice", "Basin radii", "Converged", "Median", "Provenance",
+                   "Tolerances", "newton_tol", "config sha256", "command", "snakemake",
+                   "sha256", "git"):
+        assert needle in text, needle
+    man = R.manifest_of(report.read_text(encoding="utf-8"))
+    run = man["run"]
+    assert run["package_version"] and run["code_hash"] and "git_commit" in run
+    assert "git_dirty" in run and len(run["config_hash"]) == 64
+    images = [it["image"] for it in man["manifest"]["items"] if "image" in it]
+    assert text.count("<img ") == len(images) == len([f for f in _figures(run_a)
+                                                       if f.suffix in (".png", ".gif")])
+    assert text.count("<figcaption>") == len(man["manifest"]["items"])
+    srcs = {s for it in man["manifest"]["items"] for s in it["sources"]}
+    assert srcs <= set(man["files"])                 # every source in the files table
+    for f in man["files"].values():
+        assert len(f["sha256"]) == 64
+    seed = man["files"]["results/work/paper/seed.parquet"]
+    assert seed["config_hash"] == _studies()["paper"].config_hash and "tolerances" in seed
+    # Built again from the embedded manifest, elsewhere: the same checks pass, and two
+    # builds are identical (no timestamps).
+    monkeypatch.chdir(run_a)
+    a = R.build_report(man["manifest"], tmp_path / "a" / "report.html")
+    b = R.build_report(man["manifest"], tmp_path / "b" / "report.html")
+    check_report(a)
+    assert a.read_text() == b.read_text()
+
+
+def test_snakemake_report(run_a):
+    out = run_a / "results" / "snakemake-report.html"
+    r = snakemake(run_a, "--report", str(out), timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    text = out.read_text(errors="replace")
+    assert "tiny_stability.png" in text and "paper_walker.gif" in text
+
+
 def test_aggregate_is_sorted_complete_and_consistent(run_a):
     for name, st in _studies().items():
         df = pd.read_parquet(run_a / "results" / "studies" / f"{name}.parquet")
@@ -267,6 +420,13 @@ def test_rerun_and_cores_give_identical_content(run_a, run_b):
         a = D.read_table(run_a / "results" / "basins" / f"{name}.parquet")
         b = D.read_table(d / "results" / "basins" / f"{name}.parquet")
         assert D.tables_equal(a, b), name
+    others = [f"basins/rays/{n}.parquet" for n in _rays()] + ["basins/summary.parquet"]
+    others += [f"gaits/{n}_decay.parquet" for n in _gaits()]
+    for rel in others:
+        a, b = D.read_table(run_a / "results" / rel), D.read_table(d / "results" / rel)
+        assert D.tables_equal(a, b), rel
+    for f in _figures(run_a):             # figures and the animation: the same bytes
+        assert f.read_bytes() == (d / f.relative_to(run_a)).read_bytes(), f
     pa_ = {p.relative_to(run_a): D.read_table(p) for p in _parts(run_a)}
     pb_ = {p.relative_to(d): D.read_table(p) for p in _parts(d)}
     assert pa_.keys() == pb_.keys()
@@ -355,6 +515,11 @@ BAD_CONFIGS = {
                    "'3' is not of type 'integer'"),
     "basin of no study": (lambda c: c["basins"]["paper_tiny"].update(study="papr"),
                           "'papr' is not a study"),
+    "rays of no study": (lambda c: c["rays"]["paper_rays_tiny"].update(study="papr"),
+                         "'papr' is not a study"),
+    "figures of no study": (lambda c: c["gaits"].update(papr={}), "'papr' is not a study"),
+    "reserved basin name": (lambda c: c["basins"].update(summary=c["basins"]["paper_tiny"]),
+                            "'summary' is reserved"),
 }
 
 

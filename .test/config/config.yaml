@@ -19,5 +19,21 @@ basins:
     a: {coord: psi, start: -0.005, stop: 0.005, count: 5}
     b: {coord: dpsi, start: -0.02, stop: 0.02, count: 5}
     n_steps: 60
+rays:
+  paper_rays_tiny:
+    description: 4 rays of the paper's gait in 2 batches, few samples
+    study: paper
+    k: 4
+    batch_size: 2
+    seed: 0
+    r_max: 0.3
+    n_samples: 4
+    n_bisect: 2
+    n_steps: 60
+gaits:
+  paper:
+    steps: 2
+    decay: {n_steps: 30, perturbations: [{psi: 0.002}, {dphi: 0.01}]}
+    animation: {steps: 2, fps: 6}
 reproduce: [paper]
 figures: true

@@ -21,6 +21,14 @@ that point and every later one on it are rows with status ``not_reached``
 reason; the job still succeeds.  A study without a grid is its seed alone (one
 row, ``col`` = ``row`` = 0).
 
+Around a study's seed gait the workflow also runs basin probes -- slices
+(:class:`BasinSpec`), radii along random rays in batches (:class:`RaySpec`),
+their summary (:func:`basin_summary_rows`) and the decay of perturbations
+(:class:`GaitFigures`, :func:`solve_decay`) -- and the figure jobs
+(``run_*_figure``, :func:`run_stability_map`, :func:`run_animation`), which
+call :mod:`passivewalk.figures` and :mod:`passivewalk.animation`; a missing
+seed gait gives rows with status ``no_gait`` and figures that say why.
+
 All quantities are non-dimensional (m = l = g = 1): see :mod:`passivewalk.dataset`
 for the columns and units.  This module does no Snakemake-specific work; the
 ``run_*`` functions are the entry points of the workflow's thin scripts.
@@ -60,8 +68,12 @@ __all__ = [
     "follow_branch", "aggregate_records", "reproduction_rows", "warm_cache",
     "study_metadata", "job_logging", "run_warm_cache", "run_seed", "run_spine",
     "run_column", "run_aggregate", "run_reproduction", "run_stability_map",
-    "plot_stability_map", "SLICE_COORDS", "SliceAxis", "BasinSpec", "load_basins",
-    "solve_basin", "run_basin_slice", "run_basin_figure",
+    "SLICE_COORDS", "SliceAxis", "BasinSpec", "load_basins", "solve_basin",
+    "run_basin_slice", "run_basin_figure", "RaySpec", "load_rays", "RAY_COLUMNS",
+    "solve_rays", "rays_summary", "run_ray_batch", "run_ray_aggregate", "run_ray_figure",
+    "basin_summary_rows", "run_basin_summary", "GaitFigures", "load_gaits", "DECAY_COLUMNS",
+    "late_decay_rate", "solve_decay", "run_decay", "run_decay_figure", "run_gait_figure",
+    "run_eigenvalue_figure", "run_animation",
 ]
 
 log = logging.getLogger("passivewalk.study")
@@ -342,7 +354,8 @@ def load_studies(config: Mapping[str, Any]) -> dict[str, Study]:
     """
     if not isinstance(config, Mapping):
         raise StudyConfigError("config: must be a mapping")
-    _check_keys("config", config, ("studies", "solver", "reproduce", "figures", "basins"))
+    _check_keys("config", config, ("studies", "solver", "reproduce", "figures", "basins",
+                                   "rays", "gaits"))
     studies = config.get("studies")
     if not isinstance(studies, Mapping) or not studies:
         raise StudyConfigError("studies: at least one study is required")
@@ -350,6 +363,8 @@ def load_studies(config: Mapping[str, Any]) -> dict[str, Study]:
     out = {str(name): _parse_study(name, d, solver) for name, d in studies.items()}
     reproduce_studies(config, out)
     load_basins(config, out)
+    load_rays(config, out)
+    load_gaits(config, out)
     return out
 
 
@@ -370,6 +385,9 @@ def reproduce_studies(config: Mapping[str, Any], studies: Mapping[str, Study]) -
                                    "published gait)")
     return list(names)
 
+
+#: Basin-slice names that would collide with other files in results/basins/.
+RESERVED_BASIN_NAMES = ("summary",)
 
 #: State coordinates a basin slice can perturb (theta_sw is solved from the
 #: section constraint h_sw = 0, see :mod:`passivewalk.basin`).
@@ -426,10 +444,10 @@ class BasinSpec:
 
 def _parse_basin(name: str, d: Mapping[str, Any], studies) -> BasinSpec:
     where = f"basins.{name}"
-    if not isinstance(name, str) or not name or not name[0].isalpha() \
-            or not set(name) <= _NAME_CHARS:
-        raise StudyConfigError(f"{where}: basin names must start with a letter and contain "
-                               "only letters, digits, '_' and '-'")
+    _check_name(where, name, "basin")
+    if name in RESERVED_BASIN_NAMES:
+        raise StudyConfigError(f"{where}: the name {name!r} is reserved "
+                               f"(results/basins/{name}.parquet is the basins' summary)")
     if not isinstance(d, Mapping):
         raise StudyConfigError(f"{where}: must be a mapping")
     _check_keys(where, d, ("description", "study", "a", "b", "n_steps", "conv_tol"))
@@ -477,6 +495,198 @@ def load_basins(config: Mapping[str, Any], studies: Mapping[str, Study]) -> dict
     if not isinstance(basins, Mapping):
         raise StudyConfigError("basins: must be a mapping of names to slices")
     return {str(n): _parse_basin(n, d, studies) for n, d in basins.items()}
+
+
+def _integer(where: str, value: Any, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise StudyConfigError(f"{where}: must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _positive(where: str, value: Any) -> float:
+    v = _number(where, value)
+    if v <= 0:
+        raise StudyConfigError(f"{where}: must be > 0, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class RaySpec:
+    """Basin radii of a study's seed gait along ``k`` random rays
+    (:func:`passivewalk.basin.ray_radii`), computed in batches of ``batch_size``
+    rays, one job each: batch i holds rays i*batch_size ... (ray_offset =
+    i*batch_size), so the batches together are exactly the k rays of one
+    ``ray_radii(k=k, seed=seed)`` call.  r_max, n_samples, n_bisect, n_steps,
+    conv_tol: as in ``ray_radii`` (conv_tol None: the gait's default tolerance).
+    """
+
+    name: str
+    study: str
+    k: int = 64
+    batch_size: int = 32
+    seed: int = 0
+    r_max: float = 0.6
+    n_samples: int = 24
+    n_bisect: int = 6
+    n_steps: int = 80
+    conv_tol: float | None = None
+
+    @property
+    def n_batches(self) -> int:
+        return -(-self.k // self.batch_size)
+
+    def batch(self, i: int) -> tuple[int, int]:
+        """(ray_offset, number of rays) of batch ``i``."""
+        if not 0 <= int(i) < self.n_batches:
+            raise ValueError(f"rays {self.name}: batch must be in 0..{self.n_batches - 1}, "
+                             f"got {i}")
+        offset = int(i) * self.batch_size
+        return offset, min(self.batch_size, self.k - offset)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "RaySpec":
+        d = dict(d)
+        name = d.pop("name")
+        if d.get("conv_tol") is None:
+            d.pop("conv_tol", None)
+        return _parse_rays(name, d, {d["study"]})
+
+    @property
+    def config_hash(self) -> str:
+        from .dataset import FORMAT_VERSION
+        return config_hash({"rays": self.to_dict(), "format_version": FORMAT_VERSION})
+
+
+def _check_name(where: str, name: Any, what: str) -> None:
+    if not isinstance(name, str) or not name or not name[0].isalpha() \
+            or not set(name) <= _NAME_CHARS:
+        raise StudyConfigError(f"{where}: {what} names must start with a letter and contain "
+                               "only letters, digits, '_' and '-'")
+
+
+def _parse_rays(name: str, d: Mapping[str, Any], studies) -> RaySpec:
+    where = f"rays.{name}"
+    _check_name(where, name, "ray-set")
+    if not isinstance(d, Mapping):
+        raise StudyConfigError(f"{where}: must be a mapping")
+    _check_keys(where, d, ("description", "study", "k", "batch_size", "seed", "r_max",
+                           "n_samples", "n_bisect", "n_steps", "conv_tol"))
+    if d.get("study") not in studies:
+        raise StudyConfigError(f"{where}.study: {d.get('study')!r} is not a study; studies: "
+                               f"{', '.join(studies)}")
+    dflt = RaySpec(name, d["study"])
+    k = _integer(f"{where}.k", d.get("k", dflt.k), 1)
+    batch_size = _integer(f"{where}.batch_size", d.get("batch_size", min(k, dflt.batch_size)), 1)
+    seed = _integer(f"{where}.seed", d.get("seed", dflt.seed), 0)
+    r_max = _positive(f"{where}.r_max", d.get("r_max", dflt.r_max))
+    n_samples = _integer(f"{where}.n_samples", d.get("n_samples", dflt.n_samples), 1)
+    n_bisect = _integer(f"{where}.n_bisect", d.get("n_bisect", dflt.n_bisect), 0)
+    n_steps = _integer(f"{where}.n_steps", d.get("n_steps", dflt.n_steps), 1)
+    conv_tol = d.get("conv_tol")
+    if conv_tol is not None:
+        conv_tol = _positive(f"{where}.conv_tol", conv_tol)
+    return RaySpec(name, d["study"], k, batch_size, seed, r_max, n_samples, n_bisect, n_steps,
+                   conv_tol)
+
+
+def load_rays(config: Mapping[str, Any], studies: Mapping[str, Study]) -> dict[str, RaySpec]:
+    """The config's ``rays`` section (basin radii of studies' seed gaits), checked."""
+    rays = config.get("rays") or {}
+    if not isinstance(rays, Mapping):
+        raise StudyConfigError("rays: must be a mapping of names to ray sets")
+    return {str(n): _parse_rays(n, d, studies) for n, d in rays.items()}
+
+
+#: Perturbations of the default decay figure (``gaits.<study>.decay.perturbations``).
+DEFAULT_DECAY = ((("psi", 0.002),), (("theta_st", 0.01),), (("dphi", 0.01),))
+
+
+@dataclass(frozen=True)
+class GaitFigures:
+    """Figures of a study's seed gait: the paper's Fig. 2 over ``steps`` steps,
+    its eigenvalues, the decay of ``perturbations`` of q* (each a tuple of
+    (coordinate, delta) pairs; rad or rad/sqrt(l/g)) over ``decay_steps`` steps
+    (:func:`passivewalk.basin.perturbation_decay`), and an animation of
+    ``animation_steps`` steps at ``fps`` frames per second (one step per second)."""
+
+    study: str
+    steps: int = 2
+    decay_steps: int = 60
+    perturbations: tuple[tuple[tuple[str, float], ...], ...] = DEFAULT_DECAY
+    animation_steps: int = 6
+    fps: int = 15
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"study": self.study, "steps": self.steps, "decay_steps": self.decay_steps,
+                "perturbations": [dict(p) for p in self.perturbations],
+                "animation_steps": self.animation_steps, "fps": self.fps}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "GaitFigures":
+        return cls(d["study"], int(d["steps"]), int(d["decay_steps"]),
+                   tuple(tuple(sorted((str(k), float(v)) for k, v in p.items()))
+                         for p in d["perturbations"]),
+                   int(d["animation_steps"]), int(d["fps"]))
+
+    @staticmethod
+    def label(perturbation: Sequence[tuple[str, float]]) -> str:
+        """E.g. ``"psi+0.002"`` or ``"psi+0.002, dphi-0.01"``."""
+        return ", ".join(f"{c}{v:+g}" for c, v in perturbation)
+
+
+def _parse_gait(name: str, d: Any, studies) -> GaitFigures:
+    where = f"gaits.{name}"
+    if name not in studies:
+        raise StudyConfigError(f"{where}: {name!r} is not a study; studies: "
+                               f"{', '.join(studies)}")
+    d = {} if d is None else d
+    if not isinstance(d, Mapping):
+        raise StudyConfigError(f"{where}: must be a mapping (or empty for the defaults)")
+    _check_keys(where, d, ("steps", "decay", "animation"))
+    dflt = GaitFigures(name)
+    steps = _integer(f"{where}.steps", d.get("steps", dflt.steps), 1)
+    decay = d.get("decay") or {}
+    if not isinstance(decay, Mapping):
+        raise StudyConfigError(f"{where}.decay: must be a mapping with n_steps, perturbations")
+    _check_keys(f"{where}.decay", decay, ("n_steps", "perturbations"))
+    decay_steps = _integer(f"{where}.decay.n_steps", decay.get("n_steps", dflt.decay_steps), 1)
+    perts = decay.get("perturbations")
+    if perts is None:
+        perturbations = dflt.perturbations
+    else:
+        if isinstance(perts, (str, Mapping)) or not isinstance(perts, Sequence) or not perts:
+            raise StudyConfigError(f"{where}.decay.perturbations: must be a non-empty list of "
+                                   "mappings COORD: DELTA")
+        out = []
+        for i, pert in enumerate(perts):
+            pw = f"{where}.decay.perturbations[{i}]"
+            if not isinstance(pert, Mapping) or not pert:
+                raise StudyConfigError(f"{pw}: must be a non-empty mapping COORD: DELTA")
+            for c in pert:
+                if c not in SLICE_COORDS:
+                    raise StudyConfigError(f"{pw}: {c!r} cannot be perturbed; choose from "
+                                           f"{', '.join(SLICE_COORDS)}")
+            out.append(tuple(sorted((c, _number(f"{pw}.{c}", v)) for c, v in pert.items())))
+        perturbations = tuple(out)
+    anim = d.get("animation") or {}
+    if not isinstance(anim, Mapping):
+        raise StudyConfigError(f"{where}.animation: must be a mapping with steps, fps")
+    _check_keys(f"{where}.animation", anim, ("steps", "fps"))
+    a_steps = _integer(f"{where}.animation.steps", anim.get("steps", dflt.animation_steps), 1)
+    fps = _integer(f"{where}.animation.fps", anim.get("fps", dflt.fps), 1)
+    return GaitFigures(name, steps, decay_steps, perturbations, a_steps, fps)
+
+
+def load_gaits(config: Mapping[str, Any],
+               studies: Mapping[str, Study]) -> dict[str, GaitFigures]:
+    """The config's ``gaits`` section (figures of studies' seed gaits), checked."""
+    gaits = config.get("gaits") or {}
+    if not isinstance(gaits, Mapping):
+        raise StudyConfigError("gaits: must be a mapping of study names to figure settings")
+    return {str(n): _parse_gait(n, d, studies) for n, d in gaits.items()}
 
 
 def code_fingerprint() -> str:
@@ -828,13 +1038,18 @@ def _write(study: Study, records: Sequence[Mapping], path: str, kind: str,
     log.info("wrote %d rows to %s", table.num_rows, path)
 
 
-def _read_records(path: str, study: Study, kind: str) -> list[dict]:
+def _checked_table(path: str, study: Study, kind: str):
+    """A study's file of ``kind``; an error if it was written for another config."""
     table = read_table(path)
     md = read_metadata(table)
     if md.get("config_hash") != study.config_hash or md.get("kind") != kind:
         raise ValueError(f"{path}: written for another configuration or kind "
                          f"({md.get('kind')}, hash {md.get('config_hash')}); rerun it")
-    return table.to_pylist()
+    return table
+
+
+def _read_records(path: str, study: Study, kind: str) -> list[dict]:
+    return _checked_table(path, study, kind).to_pylist()
 
 
 @_job
@@ -920,13 +1135,99 @@ def run_reproduction(spec: Mapping[str, Any] | Study, aggregate: str, output: st
     tmp.replace(output)
 
 
-@_job
-def run_stability_map(spec: Mapping[str, Any] | Study, aggregate: str, output: str, *,
-                      threads: int = 1) -> None:
-    """Figure job: heat map of max|lambda| over a study's grid (PNG)."""
+# --- figures ----------------------------------------------------------------------
+
+def _figure_targets(outputs) -> tuple[list[Path], Path, tuple[str, ...]]:
+    """The outputs (stem.png, stem.svg, ...: one stem), a hidden temporary stem
+    beside them and the formats."""
+    outs = [Path(o) for o in ([outputs] if isinstance(outputs, (str, Path)) else outputs)]
+    if not outs or len({o.with_suffix("") for o in outs}) != 1:
+        raise ValueError(f"figure outputs must be one stem in several formats, got {outputs}")
+    stem = outs[0].with_suffix("")
+    return outs, stem.with_name(f".{stem.name}.tmp"), tuple(o.suffix.lstrip(".") for o in outs)
+
+
+def _save_figures(outputs, draw: Callable[[Path, tuple[str, ...]], Sequence]) -> list[Path]:
+    """``draw(stem, formats)`` writes stem.<format> and returns the paths (as the
+    :mod:`passivewalk.figures` functions do); each is written under a hidden
+    temporary name, then renamed onto its output, so no partial figure is left."""
+    outs, tmp, formats = _figure_targets(outputs)
+    written = draw(tmp, formats)
+    if len(written) != len(outs):
+        raise RuntimeError(f"expected {len(outs)} figure files, got {written}")
+    for w, o in zip(written, outs):
+        Path(w).replace(o)
+        log.info("wrote %s (%d bytes)", o, o.stat().st_size)
+    return outs
+
+
+def _message_figure(title: str, text: str):
+    import textwrap
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(6.4, 2.0))
+    fig.text(0.5, 0.75, title, ha="center", va="center", fontsize=11)
+    fig.text(0.5, 0.38, textwrap.fill(text, 90), ha="center", va="center", fontsize=8)
+    return fig
+
+
+def _save_message(outputs, title: str, text: str) -> list[Path]:
+    """A figure that only says why there is nothing to draw (e.g. no seed gait)."""
+    from .figures import save_figure
+    log.warning("%s: %s", title, text)
+    outs, tmp, formats = _figure_targets(outputs)
+    if formats == ("gif",):                 # an animation: one still frame
+        import io
+        from PIL import Image
+        buf = io.BytesIO()
+        _message_figure(title, text).savefig(buf, format="png", dpi=80)
+        gif = tmp.with_name(f"{tmp.name}.gif")
+        Image.open(io.BytesIO(buf.getvalue())).convert("P").save(gif, format="GIF")
+        gif.replace(outs[0])
+        return outs
+    return _save_figures(outs, lambda stem, fmts: save_figure(_message_figure(title, text),
+                                                              stem, fmts))
+
+
+def _seed_gait(spec: Mapping[str, Any] | Study, seed: str) -> tuple[Study, dict, str | None]:
+    """The study, its seed record and, if it has no gait, why (else None)."""
     study = _study(spec)
-    table = read_table(aggregate)
-    plot_stability_map(study, table.to_pandas(), output)
+    [rec] = _read_records(seed, study, "seed")
+    why = None if rec["status"] == "ok" else f"no seed gait: {rec['status']}: {rec['reason']}"
+    return study, rec, why
+
+
+def _physical(study: Study) -> Options:
+    # A basin probe is physical: a scuff is a fall, whatever the study allows.
+    return dataclasses.replace(study.solver.options(), allow_scuff=False)
+
+
+def _progress(msg: str) -> None:
+    log.info("%s", msg)
+
+
+@_job
+def run_stability_map(spec: Mapping[str, Any] | Study, aggregate: str, outputs, *,
+                      threads: int = 1) -> None:
+    """Figure job: :func:`passivewalk.figures.plot_stability_map` of a grid study --
+    max|lambda| (diverging, centred at 1), step period and least clearance over the
+    two grid parameters; no-gait points hatched, the stable region outlined, the
+    preset's published gait marked (PNG, SVG, ...: one per output)."""
+    from .figures import plot_stability_map
+    study = _study(spec)
+    frame = _checked_table(aggregate, study, "aggregate").to_pandas()
+    if not study.has_grid:
+        raise ValueError(f"study {study.name!r} has no grid: no stability map")
+    a, b = study.axes
+    pre = get_preset(study.seed.preset)
+    published = pre.params.as_dict()
+    ref = {a.param: published[a.param], b.param: published[b.param]}
+    n_ok = int((frame["status"] == "ok").sum())
+    n_stable = int(frame["stable"].sum())
+    title = (f"{study.name}: {n_stable} stable gaits, {n_ok} gaits, {len(frame) - n_ok} "
+             f"points without a gait ({a.count} × {b.count} grid; ★ {pre.name})")
+    log.info("%s", title)
+    _save_figures(outputs, lambda stem, fmts: plot_stability_map(
+        frame, a.param, b.param, stem, reference=ref, title=title, formats=fmts))
 
 
 def solve_basin(spec: BasinSpec, study: Study, seed: Mapping[str, Any], threads: int = 1):
@@ -974,71 +1275,394 @@ def run_basin_slice(spec: Mapping[str, Any], study_spec: Mapping[str, Any], seed
 
 
 @_job
-def run_basin_figure(table: str, output: str, *, threads: int = 1) -> None:
-    """Figure job: :func:`passivewalk.figures.plot_basin_slice` of a basin table (PNG)."""
+def run_basin_figure(table: str, outputs, *, threads: int = 1) -> None:
+    """Figure job: :func:`passivewalk.figures.plot_basin_slice` of a basin table
+    (outcome of every cell, steps to converge; PNG, SVG, ...: one per output)."""
     from .figures import plot_basin_slice
-    out = Path(output)
-    if out.suffix != ".png":
-        raise ValueError(f"output must end in .png, got {output}")
     md = read_metadata(table)
-    stem = out.with_name(f".{out.stem}.tmp")
     b = md.get("basin", {})
     title = (f"basin slice {b.get('name', '')} of study {md.get('study', '')}"
              if b else None)
-    written = plot_basin_slice(read_table(table).to_pandas(), stem, title=title,
-                               formats=("png",))
-    Path(written[0]).replace(out)
+    frame = read_table(table).to_pandas()
+    _save_figures(outputs, lambda stem, fmts: plot_basin_slice(frame, stem, title=title,
+                                                               formats=fmts))
 
 
-def plot_stability_map(study: Study, frame, output: str) -> None:
-    """Minimal matplotlib heat map of max|lambda| over a grid study (first parameter
-    across, second up).  Grey: no gait (not reached); black line: max|lambda| = 1;
-    crosses: max|lambda| < 1 but not stable (clearance or normal force <= 0);
-    star: the seed.  A placeholder for the richer :mod:`passivewalk.figures`."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import TwoSlopeNorm
+# --- basin radii along rays ------------------------------------------------------
 
-    a, b = study.axes
-    grid = np.full((b.count, a.count), np.nan)
-    odd = np.zeros((b.count, a.count), dtype=bool)
-    for r in frame.itertuples(index=False):
-        v = r.max_abs_eigenvalue
-        v = np.nan if v is None else float(v)
-        grid[int(r.row), int(r.col)] = v
-        odd[int(r.row), int(r.col)] = bool(v < 1 and not r.stable)
-    xs, ys = np.array(a.values()), np.array(b.values())
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
-    ax.set_facecolor("0.8")
-    finite = grid[np.isfinite(grid)]
-    lo = min(float(finite.min()) if finite.size else 0.5, 0.99)
-    hi = max(float(finite.max()) if finite.size else 1.5, 1.01)
-    masked = np.ma.masked_invalid(grid)
-    if a.count > 1 and b.count > 1:
-        mesh = ax.pcolormesh(xs, ys, masked, shading="nearest", cmap="RdBu_r",
-                             norm=TwoSlopeNorm(vmin=lo, vcenter=1.0, vmax=hi))
-        fig.colorbar(mesh, ax=ax, label="max |eigenvalue|  (< 1: stable)")
-        if finite.size and lo < 1 < hi:
-            ax.contour(xs, ys, masked, levels=[1.0], colors="k", linewidths=1)
-    jj, ii = np.nonzero(odd)
-    if ii.size:
-        ax.plot(xs[ii], ys[jj], "kx", ms=4, label="|eig| < 1, no clearance/force")
-    seed = study.seed_values()
-    ax.plot([seed[a.param]], [seed[b.param]], "*", color="gold", mec="k", ms=12, label="seed")
-    n_ok = int(np.isfinite(grid).sum())
-    n_stable = int((frame["stable"] == True).sum())  # noqa: E712 (pandas)
-    ax.set_xlabel(a.param)
-    ax.set_ylabel(b.param)
-    ax.set_title(f"{study.name}: {n_stable} stable of {n_ok} gaits "
-                 f"({a.count} x {b.count} grid; grey: none)", fontsize="medium")
-    ax.legend(loc="upper right", fontsize="small")
-    fig.tight_layout()
-    Path(output).parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(output).with_name(f".{Path(output).name}.tmp.png")
-    fig.savefig(tmp, metadata={"Software": None})
-    plt.close(fig)
-    tmp.replace(output)
+#: Columns of a ray table: those of :func:`passivewalk.basin.ray_radii`'s ``rays``,
+#: the number of regular samples that converged, and status/reason of the ray.
+RAY_COLUMNS = ("ray", "radius", "radius_hi", "bounded_by", "censored", "star_shaped",
+               "outer_radius", "n_evals", *[f"d_{n}" for n in STATE_NAMES], "radius_maxnorm",
+               "n_converged_samples", "status", "reason")
+
+
+def _ray_reason(ray, samples, r_max: float) -> str:
+    if ray.censored:
+        return f"censored: every sample up to r_max={r_max:g} converged (radius >= r_max)"
+    hit = samples[(samples["ray"] == ray.ray) & (samples["r"] == ray.radius_hi)
+                  & (samples["outcome"].astype(str) != "converged")]
+    why = str(hit["reason"].iloc[0]) if len(hit) else ""
+    text = (f"leaves the basin between r={ray.radius:.6g} and r={ray.radius_hi:.6g}: "
+            f"{ray.bounded_by}" + (f" ({why})" if why else ""))
+    if not ray.star_shaped:
+        text += f"; converges again out to r={ray.outer_radius:.6g} (not star-shaped)"
+    return text
+
+
+def solve_rays(spec: RaySpec, batch: int, study: Study, seed: Mapping[str, Any],
+               threads: int = 1):
+    """One batch of a ray set: a DataFrame with :data:`RAY_COLUMNS` (one row per
+    ray, sorted) and the settings (dict).  Without a seed gait every ray has
+    status ``no_gait`` and no radius."""
+    import pandas as pd
+    from .basin import ray_radii
+    offset, count = spec.batch(batch)
+    if seed["status"] != "ok":
+        why = f"no seed gait: {seed['status']}: {seed['reason']}"
+        nan = float("nan")
+        frame = pd.DataFrame({c: [nan] * count for c in RAY_COLUMNS})
+        frame["ray"] = np.arange(offset, offset + count)
+        frame["bounded_by"] = "no_gait"
+        frame["censored"] = False
+        frame["star_shaped"] = True
+        frame["n_evals"] = 0
+        frame["n_converged_samples"] = 0
+        frame["status"] = "no_gait"
+        frame["reason"] = why
+        return frame, {"ray_offset": offset}
+    res = ray_radii(_state_of(seed), _params_of(seed), k=count, seed=spec.seed,
+                    ray_offset=offset, r_max=spec.r_max, n_samples=spec.n_samples,
+                    n_bisect=spec.n_bisect, n_steps=spec.n_steps, conv_tol=spec.conv_tol,
+                    options=_physical(study), threads=threads, progress=_progress)
+    rays, smp = res.rays.copy(), res.samples
+    conv = smp[(smp["phase"] == "sample") & (smp["outcome"].astype(str) == "converged")]
+    rays["n_converged_samples"] = (conv.groupby("ray").size()
+                                   .reindex(rays["ray"], fill_value=0).to_numpy())
+    rays["status"] = "ok"
+    rays["reason"] = [_ray_reason(r, smp, res.r_max) for r in rays.itertuples(index=False)]
+    settings = {"ray_offset": offset, "seed": res.seed, "conv_tol": res.conv_tol,
+                "n_steps": res.n_steps, "r_max": res.r_max, "n_samples": spec.n_samples,
+                "n_bisect": spec.n_bisect, "solve_for": res.solve_for,
+                "coords": list(res.coords), "scales": [float(v) for v in res.scales],
+                "n_evaluations": int(len(smp))}
+    return rays[list(RAY_COLUMNS)], settings
+
+
+def _finite_or_none(d: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in d.items()}
+
+
+def rays_summary(rays, n_samples: int) -> dict[str, Any]:
+    """Radius statistics of a ray table (:func:`passivewalk.basin.ray_summary` of the
+    rays with a gait) plus ``n_rays``, ``n_no_gait`` and ``converged_fraction``:
+    the fraction of the regular samples (r = r_max j / n_samples) that converge."""
+    from .basin import ray_summary
+    ok = rays[rays["status"] == "ok"]
+    out: dict[str, Any] = {"n_rays": int(len(rays)), "n_no_gait": int(len(rays) - len(ok))}
+    out.update(ray_summary(ok) if len(ok) else {"k": 0})
+    out["converged_fraction"] = (float(ok["n_converged_samples"].sum()) / (len(ok) * n_samples)
+                                 if len(ok) else float("nan"))
+    return _finite_or_none(out)
+
+
+@_job
+def run_ray_batch(spec: Mapping[str, Any], study_spec: Mapping[str, Any], batch: int,
+                  seed: str, output: str, *, threads: int = 1) -> None:
+    """Ray job: one batch of a ray set of a study's seed gait, written as Parquet
+    (the hive key ``batch`` is in the path, not in the file)."""
+    from .dataset import table_from_frame
+    rays = RaySpec.from_dict(spec)
+    study, rec, _ = _seed_gait(study_spec, seed)
+    frame, settings = solve_rays(rays, int(batch), study, rec, threads)
+    summary = rays_summary(frame, rays.n_samples)
+    log.info("rays %s batch %d: %s", rays.name, batch, summary)
+    md = study_metadata(study, "ray_batch")
+    md.update(rays=rays.to_dict(), rays_hash=rays.config_hash, batch=int(batch),
+              settings=settings, summary=summary)
+    write_table_atomic(table_from_frame(frame, md), output)
+    log.info("wrote %d rays to %s", len(frame), output)
+
+
+@_job
+def run_ray_aggregate(spec: Mapping[str, Any], study_spec: Mapping[str, Any],
+                      parts: Sequence[str], output: str, *, threads: int = 1) -> None:
+    """Aggregate job: every batch of a ray set into one file sorted by ``ray``
+    (with a ``batch`` column), checked complete; the summary in its metadata."""
+    import pandas as pd
+    from .dataset import table_from_frame
+    rays = RaySpec.from_dict(spec)
+    study = _study(study_spec)
+    frames, batches, settings = [], [], {}
+    for p in parts:
+        table = read_table(p)
+        md = read_metadata(table)
+        if md.get("rays_hash") != rays.config_hash or md.get("kind") != "ray_batch":
+            raise ValueError(f"{p}: written for another ray set; rerun it")
+        f = table.to_pandas()
+        f.insert(1, "batch", int(md["batch"]))
+        frames.append(f)
+        batches.append(int(md["batch"]))
+        settings = {k: v for k, v in md["settings"].items() if k != "ray_offset"}
+    if sorted(batches) != list(range(rays.n_batches)):
+        raise ValueError(f"rays {rays.name}: batches {sorted(batches)}, expected "
+                         f"0..{rays.n_batches - 1}")
+    frame = pd.concat(frames, ignore_index=True).sort_values("ray", kind="mergesort")
+    frame = frame.reset_index(drop=True)
+    if frame["ray"].tolist() != list(range(rays.k)):
+        raise ValueError(f"rays {rays.name}: rays incomplete or duplicated")
+    summary = rays_summary(frame, rays.n_samples)
+    log.info("rays %s: %s", rays.name, summary)
+    md = study_metadata(study, "rays")
+    md.update(rays=rays.to_dict(), rays_hash=rays.config_hash, settings=settings,
+              summary=summary)
+    write_table_atomic(table_from_frame(frame, md), output)
+    log.info("wrote %d rays to %s", len(frame), output)
+
+
+@_job
+def run_ray_figure(rays: str, outputs, *, threads: int = 1) -> None:
+    """Figure job: :func:`passivewalk.figures.plot_ray_radii` of a ray set."""
+    from .figures import plot_ray_radii
+    md = read_metadata(rays)
+    frame = read_table(rays).to_pandas()
+    ok = frame[frame["status"] == "ok"]
+    name = md.get("rays", {}).get("name", "")
+    title = f"Basin radii of study {md.get('study', '')}'s gait ({name})"
+    if not len(ok):
+        _save_message(outputs, title, str(frame["reason"].iloc[0]) if len(frame) else "no rays")
+        return
+    _save_figures(outputs, lambda stem, fmts: plot_ray_radii(ok, stem, title=title,
+                                                             formats=fmts))
+
+
+# --- the basins' summary -----------------------------------------------------------
+
+def _summary_schema():
+    import pyarrow as pa
+    s, i, f = pa.string(), pa.int64(), pa.float64()
+    return pa.schema([
+        ("kind", s), ("name", s), ("study", s), ("source", s), ("config_hash", s),
+        ("description", s), ("n", i), ("n_converged", i), ("n_walking", i), ("n_fell", i),
+        ("n_invalid", i), ("converged_fraction", f), ("converged_fraction_valid", f),
+        ("steps_median", f), ("steps_max", i), ("fell_by_status", s),
+        ("radius_min", f), ("radius_q10", f), ("radius_q25", f), ("radius_median", f),
+        ("radius_mean", f), ("radius_q75", f), ("radius_q90", f), ("radius_max", f),
+        ("radius_maxnorm_min", f), ("n_censored", i), ("n_not_star_shaped", i),
+        ("n_no_gait", i), ("bounded_by", s), ("conv_tol", f), ("n_steps", i)])
+
+
+def basin_summary_rows(slices: Sequence[str], rays: Sequence[str]) -> list[dict[str, Any]]:
+    """One row per basin slice (``kind`` slice: outcome counts, converged fraction,
+    steps to converge) and per ray set (``kind`` rays: radius statistics, censored
+    and non-star-shaped counts, the converged fraction of the regular samples)."""
+    from .basin import slice_summary
+    from .dataset import canonical_json
+    rows = []
+    for path in slices:
+        table = read_table(path)
+        md = read_metadata(table)
+        s = _finite_or_none(slice_summary(table.to_pandas()))
+        b = md["basin"]
+        a_, b_ = b["a"], b["b"]
+        rows.append({
+            "kind": "slice", "name": b["name"], "study": md["study"], "source": str(path),
+            "config_hash": md["basin_hash"],
+            "description": f"{a_['coord']} × {b_['coord']}: {a_['count']} × {b_['count']} "
+                           f"cells, Δ{a_['coord']} in [{a_['start']:g}, {a_['stop']:g}], "
+                           f"Δ{b_['coord']} in [{b_['start']:g}, {b_['stop']:g}]",
+            "n": s["n_cells"], "n_converged": s["n_converged"], "n_walking": s["n_walking"],
+            "n_fell": s["n_fell"], "n_invalid": s["n_invalid"],
+            "converged_fraction": s["converged_fraction"],
+            "converged_fraction_valid": s["converged_fraction_valid"],
+            "steps_median": s["steps_median"], "steps_max": s["steps_max"],
+            "fell_by_status": canonical_json(s["fell_by_status"]),
+            "conv_tol": md["settings"].get("conv_tol"), "n_steps": md["settings"].get("n_steps"),
+        })
+    for path in rays:
+        table = read_table(path)
+        md = read_metadata(table)
+        s, r = md["summary"], md["rays"]
+        rows.append({
+            "kind": "rays", "name": r["name"], "study": md["study"], "source": str(path),
+            "config_hash": md["rays_hash"],
+            "description": f"{r['k']} random rays (seed {r['seed']}, "
+                           f"{RaySpec.from_dict(r).n_batches} batches), "
+                           f"{r['n_samples']} samples up to r_max={r['r_max']:g}, "
+                           f"{r['n_bisect']} bisections",
+            "n": s["n_rays"], "converged_fraction": s.get("converged_fraction"),
+            **{k: s.get(k) for k in ("radius_min", "radius_q10", "radius_q25", "radius_median",
+                                     "radius_mean", "radius_q75", "radius_q90", "radius_max",
+                                     "radius_maxnorm_min", "n_censored", "n_not_star_shaped",
+                                     "n_no_gait")},
+            "bounded_by": canonical_json(s.get("bounded_by", {})),
+            "conv_tol": md["settings"].get("conv_tol"), "n_steps": md["settings"].get("n_steps"),
+        })
+    return rows
+
+
+@_job
+def run_basin_summary(slices: Sequence[str], rays: Sequence[str], output: str, *,
+                      threads: int = 1) -> None:
+    """Summary job: :func:`basin_summary_rows` of every slice and ray set, as Parquet."""
+    import pyarrow as pa
+    from .dataset import FORMAT_VERSION, METADATA_KEY, canonical_json
+    rows = basin_summary_rows(slices, rays)
+    for r in rows:
+        log.info("%s %s: converged fraction %s, median radius %s", r["kind"], r["name"],
+                 r.get("converged_fraction"), r.get("radius_median"))
+    md = {"format": "passivewalk-basins", "format_version": FORMAT_VERSION,
+          "kind": "basin_summary", "sources": [r["source"] for r in rows],
+          "package_version": __version__, "code_hash": code_fingerprint(), **git_info()}
+    schema = _summary_schema().with_metadata({METADATA_KEY: canonical_json(md).encode()})
+    write_table_atomic(pa.Table.from_pylist(rows, schema=schema), output)
+    log.info("wrote %d rows to %s", len(rows), output)
+
+
+# --- figures of a seed gait --------------------------------------------------------
+
+@_job
+def run_gait_figure(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, outputs, *,
+                    threads: int = 1) -> None:
+    """Figure job: the paper's Fig. 2 for a study's seed gait
+    (:func:`passivewalk.trajectory.simulate_gait` + :func:`passivewalk.figures.plot_gait`)."""
+    from .figures import plot_gait
+    from .trajectory import simulate_gait
+    study, rec, why = _seed_gait(spec, seed)
+    g = GaitFigures.from_dict(gait)
+    title = f"Fig. 2 for the gait of study {study.name}"
+    if why:
+        _save_message(outputs, title, why)
+        return
+    traj = simulate_gait(_params_of(rec), _state_of(rec), g.steps,
+                         options=study.solver.options())
+    log.info("simulated %d steps (%s), %d samples", traj.n_steps, ", ".join(traj.status),
+             len(traj.t))
+    title += f": {g.steps} steps, τ* = {rec['period']:.5f}"
+    _save_figures(outputs, lambda stem, fmts: plot_gait(traj, stem, title=title, formats=fmts))
+
+
+@_job
+def run_eigenvalue_figure(spec: Mapping[str, Any], seed: str, outputs, *,
+                          threads: int = 1) -> None:
+    """Figure job: the eigenvalues of a study's seed gait in the complex plane with
+    the unit circle (:func:`passivewalk.figures.plot_eigenvalues`); the published
+    max|lambda| as a reference circle when the seed is an unchanged preset."""
+    from .figures import plot_eigenvalues
+    study, rec, why = _seed_gait(spec, seed)
+    title = f"Eigenvalues of the gait of study {study.name}"
+    if why is None and rec.get("eig_re_0") is None:
+        why = "the eigenvalues were not computed"
+    if why:
+        _save_message(outputs, title, why)
+        return
+    ev = np.array([complex(rec[f"eig_re_{k}"], rec[f"eig_im_{k}"]) for k in range(N_EIG)])
+    ref = None if study.seed.changes else get_preset(study.seed.preset).max_abs_eigenvalue
+    log.info("eigenvalues: %s", ", ".join(f"{z:.6f}" for z in ev))
+    _save_figures(outputs, lambda stem, fmts: plot_eigenvalues(ev, stem, title=title,
+                                                               reference=ref, formats=fmts))
+
+
+#: Columns of a decay table (one row per perturbation and step).
+DECAY_COLUMNS = ("label", "perturbation", "step", "dist_max", "dist_2", "status", "reason",
+                 *[f"x_{n}" for n in STATE_NAMES])
+
+
+def late_decay_rate(frame) -> float:
+    """Mean contraction per step over the second half of a decay curve:
+    (d_last / d_mid)^(1 / (n_last - n_mid)) of ``dist_max`` (NaN if too short)."""
+    d = frame[np.isfinite(frame["dist_max"].astype(float)) & (frame["dist_max"] > 0)]
+    if len(d) < 4:
+        return float("nan")
+    n, y = d["step"].to_numpy(), d["dist_max"].to_numpy(dtype=float)
+    m = len(n) // 2
+    return float((y[-1] / y[m]) ** (1.0 / (n[-1] - n[m])))
+
+
+def solve_decay(gait: GaitFigures, study: Study, seed: Mapping[str, Any]):
+    """Distance to q* step by step after each perturbation of ``gait``
+    (:func:`passivewalk.basin.perturbation_decay`): a DataFrame with
+    :data:`DECAY_COLUMNS`.  A perturbation that cannot be put on the section, or
+    a missing seed gait, is one row with its status and reason."""
+    import pandas as pd
+    from .basin import perturbation_decay
+    from .dataset import canonical_json
+    rows = []
+    for pert in gait.perturbations:
+        base = {"label": GaitFigures.label(pert), "perturbation": canonical_json(dict(pert))}
+        if seed["status"] != "ok":
+            rows.append({**base, "step": 0, "status": "no_gait",
+                         "reason": f"no seed gait: {seed['status']}: {seed['reason']}"})
+            continue
+        try:
+            df = perturbation_decay(_state_of(seed), _params_of(seed), dict(pert),
+                                    n_steps=gait.decay_steps, options=_physical(study))
+        except ValueError as exc:
+            rows.append({**base, "step": 0, "status": "invalid_state", "reason": str(exc)})
+            continue
+        for r in df.to_dict("records"):
+            ok = r["status"] in ("start", "ok")
+            rows.append({**base, **r, "reason": "" if ok else f"step {r['step']}: {r['status']}"})
+        log.info("decay %s: %d steps, last distance %.3g, late rate %.4f per step",
+                 base["label"], len(df) - 1, df["dist_max"].iloc[-1], late_decay_rate(df))
+    frame = pd.DataFrame(rows, columns=list(DECAY_COLUMNS))
+    frame["step"] = frame["step"].astype("int64")
+    return frame
+
+
+@_job
+def run_decay(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, output: str, *,
+              threads: int = 1) -> None:
+    """Decay job: :func:`solve_decay` of a study's seed gait, as Parquet; the seed's
+    max|lambda| and each curve's :func:`late_decay_rate` in the metadata."""
+    from .dataset import table_from_frame
+    study, rec, _ = _seed_gait(spec, seed)
+    g = GaitFigures.from_dict(gait)
+    frame = solve_decay(g, study, rec)
+    rates = {lab: late_decay_rate(df) for lab, df in frame.groupby("label", sort=False)}
+    md = study_metadata(study, "decay")
+    md.update(gait=g.to_dict(), max_abs_eigenvalue=rec.get("max_abs_eigenvalue"),
+              late_rates=_finite_or_none(rates))
+    write_table_atomic(table_from_frame(frame, md), output)
+    log.info("wrote %d rows to %s", len(frame), output)
+
+
+@_job
+def run_decay_figure(decay: str, outputs, *, threads: int = 1) -> None:
+    """Figure job: :func:`passivewalk.figures.plot_decay` of a decay table against
+    C max|lambda|^n."""
+    from .figures import plot_decay
+    md = read_metadata(decay)
+    frame = read_table(decay).to_pandas()
+    title = f"Decay of perturbations of the gait of study {md.get('study', '')}"
+    rho = md.get("max_abs_eigenvalue")
+    if rho is None:
+        _save_message(outputs, title, str(frame["reason"].iloc[0]))
+        return
+    curves = {lab: df for lab, df in frame.groupby("label", sort=False)}
+    _save_figures(outputs, lambda stem, fmts: plot_decay(curves, rho, stem, title=title,
+                                                         formats=fmts))
+
+
+@_job
+def run_animation(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, output: str, *,
+                  threads: int = 1) -> None:
+    """Animation job: :func:`passivewalk.animation.animate_walker` of a study's seed
+    gait (GIF), progress in the log."""
+    from .animation import animate_walker
+    study, rec, why = _seed_gait(spec, seed)
+    g = GaitFigures.from_dict(gait)
+    title = f"{study.name}: the gait walking"
+    if why:
+        _save_message([output], title, why)
+        return
+    out = Path(output)
+    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
+    animate_walker(_params_of(rec), _state_of(rec), g.animation_steps, tmp, fps=g.fps,
+                   options=study.solver.options(), progress=_progress)
+    tmp.replace(out)
+    log.info("wrote %s (%d bytes)", out, out.stat().st_size)
 
 
 def compare_with_expected(actual_path: str, expected_csv: str, tol: float = 1e-9) -> list[str]:

@@ -24,7 +24,9 @@ properties:
     items:
       type: string
   figures:
-    description: draw a stability map of every grid study and a figure of every basin slice
+    description: >
+      draw the figures (stability maps, basins, gaits), the animation and
+      results/report.html; false: data only
     type: boolean
   basins:
     description: basin slices of studies' seed gaits
@@ -33,6 +35,20 @@ properties:
       pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
     additionalProperties:
       $ref: "#/$defs/basin"
+  rays:
+    description: basin radii of studies' seed gaits along random rays, in batches (one job each)
+    type: object
+    propertyNames:
+      pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    additionalProperties:
+      $ref: "#/$defs/rays"
+  gaits:
+    description: "figures of studies' seed gaits (key: a study name): Fig. 2, eigenvalues, decay, animation"
+    type: object
+    propertyNames:
+      pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    additionalProperties:
+      $ref: "#/$defs/gait"
 
 $defs:
   param:
@@ -113,3 +129,44 @@ $defs:
       b: {$ref: "#/$defs/slice_axis"}
       n_steps: {type: integer, minimum: 1}
       conv_tol: {$ref: "#/$defs/positive"}
+  rays:
+    type: object
+    additionalProperties: false
+    required: [study]
+    properties:
+      description: {type: string}
+      study: {type: string}
+      k: {description: rays in all, type: integer, minimum: 1}
+      batch_size: {description: "rays per job (default min(k, 32))", type: integer, minimum: 1}
+      seed: {description: "directions from numpy.random.default_rng(seed)", type: integer, minimum: 0}
+      r_max: {$ref: "#/$defs/positive"}
+      n_samples: {type: integer, minimum: 1}
+      n_bisect: {type: integer, minimum: 0}
+      n_steps: {type: integer, minimum: 1}
+      conv_tol: {$ref: "#/$defs/positive"}
+  gait:
+    type: [object, "null"]
+    additionalProperties: false
+    properties:
+      steps: {description: "steps drawn in Fig. 2 (default 2)", type: integer, minimum: 1}
+      decay:
+        type: object
+        additionalProperties: false
+        properties:
+          n_steps: {type: integer, minimum: 1}
+          perturbations:
+            description: "each a mapping COORD: DELTA added to q* (then put back on the section)"
+            type: array
+            minItems: 1
+            items:
+              type: object
+              minProperties: 1
+              propertyNames:
+                enum: [phi, psi, theta_st, dphi, dpsi, dtheta_st, dtheta_sw]
+              additionalProperties: {type: number}
+      animation:
+        type: object
+        additionalProperties: false
+        properties:
+          steps: {type: integer, minimum: 1}
+          fps: {type: integer, minimum: 1}

@@ -1,11 +1,11 @@
-"""Heat map of max|eigenvalue| over a study's grid (swap for passivewalk.figures later)."""
+"""Stability map of a grid study (passivewalk.figures.plot_stability_map): PNG and SVG."""
 
 from passivewalk.study import run_stability_map
 
 run_stability_map(
     snakemake.params.spec,
     snakemake.input[0],
-    snakemake.output[0],
+    list(snakemake.output),
     log_path=snakemake.log[0],
     threads=snakemake.threads,
 )
