@@ -18,7 +18,7 @@ min_version("9.0")
 # Snakemake's configfile loader (YTE templating could run code): the file is
 # config/config.yaml, or `--config configfile=PATH`.
 try:
-    merge_config(config)
+    CONFIG_FILE = merge_config(config)
 except ConfigFileError as exc:
     raise WorkflowError(str(exc)) from None
 

@@ -41,12 +41,13 @@ def load_config_yaml(path: str | os.PathLike) -> dict[str, Any]:
     return data
 
 
-def merge_config(config: dict, overrides_first: bool = True) -> dict:
+def merge_config(config: dict) -> str:
     """Fill Snakemake's ``config`` (in place) from the safe config file.
 
     Keys already in ``config`` (from ``--config key=value`` on the command line)
     take precedence over the file's, as with Snakemake's ``configfile:``.  The
-    file is ``config['configfile']`` when given, else ``config/config.yaml``.
+    file is ``config['configfile']`` when given, else ``config/config.yaml``;
+    returns its path.
     """
     path = config.pop("configfile", DEFAULT_CONFIG)
     cli = copy.deepcopy(config)
@@ -54,7 +55,7 @@ def merge_config(config: dict, overrides_first: bool = True) -> dict:
     config.clear()
     config.update(data)
     _deep_update(config, cli)
-    return config
+    return str(path)
 
 
 def _deep_update(base: dict, new: dict) -> None:

@@ -149,13 +149,14 @@ def _rel(path: str, base: Path) -> str:
     return Path(os.path.relpath(Path(path).resolve(), base.resolve())).as_posix()
 
 
-def config_source(config: Mapping[str, Any]) -> str | None:
-    """``"config/config.yaml"`` if the resolved workflow config is that file's
-    content (no ``--config`` overrides), else None (the report then says the
-    config came from elsewhere; the resolved config is in the report either way)."""
+def config_source(config: Mapping[str, Any], path: str | None = None) -> str | None:
+    """The config file's path (default ``config/config.yaml``) if the resolved
+    workflow config is that file's content (no ``--config`` overrides), else None
+    (the report then says so; the resolved config is in the report either way)."""
     from .configio import DEFAULT_CONFIG, ConfigFileError, load_config_yaml
+    path = path or DEFAULT_CONFIG
     try:
-        return DEFAULT_CONFIG if load_config_yaml(DEFAULT_CONFIG) == dict(config) else None
+        return path if load_config_yaml(path) == dict(config) else None
     except ConfigFileError:
         return None
 

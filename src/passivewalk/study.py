@@ -107,12 +107,13 @@ class SolverSettings:
         branch, so stability maps show max|lambda| there too.  Default True.
     """
 
-    rtol: float = 1e-12
-    atol: float = 1e-12
-    t_max: float = 5.0
-    max_steps: int = 20000
-    hip_min: float = 0.5
-    ground_tol: float = 1e-6
+    # the step-map options' defaults are Options' own
+    rtol: float = Options.rtol
+    atol: float = Options.atol
+    t_max: float = Options.t_max
+    max_steps: int = Options.max_steps
+    hip_min: float = Options.hip_min
+    ground_tol: float = Options.ground_tol
     newton_tol: float = 1e-12
     max_rel_step: float = 0.02
     min_ds: float = 1e-4

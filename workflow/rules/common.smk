@@ -4,6 +4,7 @@ import os
 
 from snakemake.exceptions import WorkflowError
 
+from passivewalk import configio as pw_configio
 from passivewalk import report as pw_report
 from passivewalk import study as pw_study
 
@@ -151,9 +152,11 @@ def report_manifest():
     command = "snakemake --cores 2"
     if snakefile != "Snakefile":
         command = f"snakemake --snakefile {os.path.abspath(snakefile)} --cores 2"
+    if CONFIG_FILE != pw_configio.DEFAULT_CONFIG:
+        command += f" --config configfile={CONFIG_FILE}"
     return {
         "command": command,
-        "config_file": pw_report.config_source(config),
+        "config_file": pw_report.config_source(config, CONFIG_FILE),
         "config": config,
         "items": items,
     }
