@@ -410,6 +410,20 @@ class SliceAxis:
                 "count": self.count}
 
 
+def _spec_from_dict(d: Mapping[str, Any], parse):
+    """A basin/ray spec back from its ``to_dict`` (as passed to a job), re-validated."""
+    d = dict(d)
+    name = d.pop("name")
+    if d.get("conv_tol") is None:
+        d.pop("conv_tol", None)
+    return parse(name, d, {d["study"]})
+
+
+def _spec_hash(kind: str, spec: dict) -> str:
+    from .dataset import FORMAT_VERSION
+    return config_hash({kind: spec, "format_version": FORMAT_VERSION})
+
+
 @dataclass(frozen=True)
 class BasinSpec:
     """A basin slice of a study's seed gait over two state coordinates.
@@ -431,16 +445,11 @@ class BasinSpec:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "BasinSpec":
-        d = dict(d)
-        name = d.pop("name")
-        if d.get("conv_tol") is None:
-            d.pop("conv_tol", None)
-        return _parse_basin(name, d, {d["study"]})
+        return _spec_from_dict(d, _parse_basin)
 
     @property
     def config_hash(self) -> str:
-        from .dataset import FORMAT_VERSION
-        return config_hash({"basin": self.to_dict(), "format_version": FORMAT_VERSION})
+        return _spec_hash("basin", self.to_dict())
 
 
 def _parse_basin(name: str, d: Mapping[str, Any], studies) -> BasinSpec:
@@ -549,16 +558,11 @@ class RaySpec:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "RaySpec":
-        d = dict(d)
-        name = d.pop("name")
-        if d.get("conv_tol") is None:
-            d.pop("conv_tol", None)
-        return _parse_rays(name, d, {d["study"]})
+        return _spec_from_dict(d, _parse_rays)
 
     @property
     def config_hash(self) -> str:
-        from .dataset import FORMAT_VERSION
-        return config_hash({"rays": self.to_dict(), "format_version": FORMAT_VERSION})
+        return _spec_hash("rays", self.to_dict())
 
 
 def _check_name(where: str, name: Any, what: str) -> None:
