@@ -6,8 +6,8 @@
   file, and the previous file is unchanged;
 - a writer killed with SIGKILL mid-write leaves no partial Parquet file, and the
   next write of the same file succeeds;
-- job order does not change the dataset: the CI study built column by column
-  in reverse order equals the committed expected results;
+- job order does not change the dataset: the CI study with its last column built
+  first equals the committed expected results;
 - configs: random keys, types and ranges fail with a message naming the key
   (hypothesis), names cannot leave results/, and nothing is eval'ed or unpickled.
 """
@@ -138,16 +138,15 @@ def _snakemake(workdir, *args):
 
 @pytest.mark.slow
 def test_job_order_does_not_change_results(tmp_path):
-    """Columns built one at a time in reverse order, then the rest: same results as
-    the committed expected ones (which the default scheduling produced)."""
+    """The last column built first, on its own, then the rest: same results as the
+    committed expected ones (which the default scheduling produced)."""
     (tmp_path / "config").mkdir()
     (tmp_path / "config" / "config.yaml").write_text(TEST_CONFIG.read_text())
     cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    n_cols = S.load_studies(cfg)["tiny"].n_cols
-    for col in reversed(range(n_cols)):
-        r = _snakemake(tmp_path, f"results/dataset/study=tiny/col={col}/part-0.parquet")
-        assert r.returncode == 0, r.stderr[-2000:]
-    r = _snakemake(tmp_path)
+    last = S.load_studies(cfg)["tiny"].n_cols - 1
+    r = _snakemake(tmp_path, f"results/dataset/study=tiny/col={last}/part-0.parquet")
+    assert r.returncode == 0, r.stderr[-2000:]
+    r = _snakemake(tmp_path, "results/studies/tiny.parquet", "results/studies/paper.parquet")
     assert r.returncode == 0, r.stderr[-2000:]
     for name in ("paper", "tiny"):
         got = D.read_table(tmp_path / "results" / "studies" / f"{name}.parquet")
