@@ -427,9 +427,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
             status = STATUS_LIFTOFF
             t_fail = t
             break
-        for i in range(N_STATE):
-            xs[i] = y[i]
-        if hip_height(xs, p) < hip_min or abs(y[1]) >= 0.5 * np.pi:
+        if hip_height(y, p) < hip_min or abs(y[1]) >= 0.5 * np.pi:
             status = STATUS_FELL
             t_fail = t
             break

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import integrator as I
 from .dynamics import (N_STATE, N_VAR, foot_height, foot_height_gradient, foot_height_rate,
-                       jit, normal_force, rhs)
+                       hip_height, jit, normal_force, rhs)
 from .impact import impact_jacobian, impact_map, normal_impulse
 from .parameters import Parameters
 
@@ -150,7 +150,7 @@ def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, 
     f_ev = np.empty(N_STATE)
     st, nrec = I.stance(x0.copy(), p, 0, rtol, atol, t_max, max_steps, hip_min, np.inf,
                         y_ev, f_ev, info, rec_t, rec_y, allow_scuff)
-    info[INFO_HIP] = np.cos(y_ev[1]) * (p[2] + (1.0 - p[2]) * np.cos(y_ev[2]))
+    info[INFO_HIP] = hip_height(y_ev, p)
     if st != I.STATUS_OK:
         for i in range(N_STATE):
             x_out[i] = y_ev[i]
@@ -187,7 +187,7 @@ def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_o
     rec_y = np.empty((0, N_STATE))
     st, _n = I.stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
                       y_ev, f_ev, info, rec_t, rec_y, allow_scuff)
-    info[INFO_HIP] = np.cos(y_ev[1]) * (p[2] + (1.0 - p[2]) * np.cos(y_ev[2]))
+    info[INFO_HIP] = hip_height(y_ev, p)
     if st != I.STATUS_OK:
         for i in range(N_STATE):
             x_out[i] = y_ev[i]
