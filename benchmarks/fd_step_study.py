@@ -5,14 +5,14 @@
 For each integration tolerance and each difference step h, the error of
 max|lambda| from central differences against the exact (variational) value at
 the same tolerance.  Truncation error falls like h^2 until integration noise,
-~tol/h, takes over; the basis of ``passivewalk.fixedpoint.DEFAULT_FD_STEP``.
+~tol/h, takes over; the basis of ``passivewalk.solvers.fixedpoint.DEFAULT_FD_STEP``.
 """
 
 import numpy as np
 
 from passivewalk import Options, Walker, find_fixed_point, get_preset
-from passivewalk.cli_format import format_table
-from passivewalk.fixedpoint import fd_jacobian, sorted_eigenvalues
+from passivewalk.presentation.cli_format import format_table
+from passivewalk.solvers.fixedpoint import fd_jacobian, sorted_eigenvalues
 
 STEPS = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7)
 TOLS = (1e-10, 1e-12)

@@ -36,7 +36,7 @@ studies:
       - {param: alpha, start: 0.02, stop: 0.10, count: 41}
       - {param: R1, start: 0.0, stop: 0.30, count: 41}
 
-basins:              # basin slices of a study's seed gait (passivewalk.basin.slice_grid)
+basins:              # basin slices of a study's seed gait (passivewalk.analyses.basin.slice_grid)
   paper_psi_dpsi:
     description: bank x bank-rate perturbations of the paper's gait
     study: paper
@@ -50,7 +50,7 @@ basins:              # basin slices of a study's seed gait (passivewalk.basin.sl
     b: {coord: dtheta_st, start: -0.06, stop: 0.06, count: 41}    # rad / sqrt(l/g)
     n_steps: 80
 
-rays:                # basin radii along random rays (passivewalk.basin.ray_radii)
+rays:                # basin radii along random rays (passivewalk.analyses.basin.ray_radii)
   paper_rays:
     description: basin radii of the paper's gait along 64 random directions
     study: paper

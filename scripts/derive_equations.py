@@ -1,6 +1,6 @@
 """Regenerate src/passivewalk/_generated.py from the sympy derivation (``--check`` to compare).
 
-The derivation itself lives in ``passivewalk.derivation``.
+The derivation itself lives in ``passivewalk.model.derivation``.
 """
 
 import sys
@@ -8,7 +8,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from passivewalk.derivation import main  # noqa: E402
+from passivewalk.model.derivation import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

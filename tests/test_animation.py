@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from passivewalk.animation import animate_walker, walker_segments
-from passivewalk.trajectory import simulate_gait
+from passivewalk.presentation.animation import animate_walker, walker_segments
+from passivewalk.analyses.trajectory import simulate_gait
 
 
 def test_two_step_gif(preset, gait, tmp_path):

@@ -4,11 +4,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from passivewalk.basin import (OUTCOMES, STATE_NAMES, branch_of, classify_states,
+from passivewalk.analyses.basin import (OUTCOMES, STATE_NAMES, branch_of, classify_states,
                                default_conv_tol, first_exit, gait_scales, perturbation_decay,
                                project_many, project_to_section, ray_radii, slice_grid,
                                slice_summary)
-from passivewalk.dynamics import foot_height, foot_height_rate
+from passivewalk.model.dynamics import foot_height, foot_height_rate
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ import pytest
 from scipy.optimize import brentq
 
 from passivewalk import get_preset
-from passivewalk.continuation import continue_gait
+from passivewalk.solvers.continuation import continue_gait
 
 
 @dataclass

@@ -238,7 +238,7 @@ def test_every_output_is_under_results_or_logs(tmp_path):
 
 
 def test_no_eval_exec_or_pickle_of_inputs():
-    sources = list((ROOT / "src" / "passivewalk").glob("*.py")) + \
+    sources = list((ROOT / "src" / "passivewalk").rglob("*.py")) + \
         list((ROOT / "workflow").rglob("*.py")) + list((ROOT / "workflow").rglob("*.smk")) + \
         [ROOT / "Snakefile"]
     pattern = re.compile(r"\b(eval|exec)\s*\(|\bpickle\b|yaml\.load\(|yaml\.unsafe_load|"

@@ -6,10 +6,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from passivewalk import figures as F
-from passivewalk.basin import perturbation_decay, ray_radii, slice_grid
+from passivewalk.presentation import figures as F
+from passivewalk.analyses.basin import perturbation_decay, ray_radii, slice_grid
 from passivewalk.cli import main
-from passivewalk.trajectory import simulate_gait
+from passivewalk.analyses.trajectory import simulate_gait
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

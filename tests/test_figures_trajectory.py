@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from passivewalk.basin import project_to_section
-from passivewalk.trajectory import simulate_gait
+from passivewalk.analyses.basin import project_to_section
+from passivewalk.analyses.trajectory import simulate_gait
 
 
 @pytest.fixture(scope="module")

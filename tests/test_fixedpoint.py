@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from passivewalk import Options, Walker, find_fixed_point, solve_gait
-from passivewalk.fixedpoint import fd_jacobian, sorted_eigenvalues
-from passivewalk.stepmap import N_STEP_INFO, _step_jac_core
+from passivewalk.solvers.fixedpoint import fd_jacobian, sorted_eigenvalues
+from passivewalk.solvers.stepmap import N_STEP_INFO, _step_jac_core
 
 
 def test_paper_gait_reproduced(gait, preset):

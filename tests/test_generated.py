@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from passivewalk import _generated as G
-from passivewalk import dynamics as D
+from passivewalk.model import _generated as G
+from passivewalk.model import dynamics as D
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -17,7 +17,7 @@ def test_committed_code_is_what_the_script_generates(tmp_path):
     out = tmp_path / "gen.py"
     subprocess.run([sys.executable, str(ROOT / "scripts" / "derive_equations.py"),
                     "--output", str(out)], check=True, capture_output=True, timeout=300)
-    committed = (ROOT / "src" / "passivewalk" / "_generated.py").read_text()
+    committed = (ROOT / "src" / "passivewalk" / "model" / "_generated.py").read_text()
     assert out.read_text() == committed, "run: python scripts/derive_equations.py"
 
 

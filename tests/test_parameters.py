@@ -5,7 +5,7 @@ import warnings
 
 import pytest
 
-from passivewalk.parameters import (PARAM_NAMES, ParameterError, ParameterWarning, Parameters,
+from passivewalk.model.parameters import (PARAM_NAMES, ParameterError, ParameterWarning, Parameters,
                                     get_preset, parse_assignment)
 
 

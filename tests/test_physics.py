@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from passivewalk import dynamics as D
-from passivewalk.impact import impact_map, mirror_state
-from passivewalk.stepmap import Options, Walker, _step_core, N_STEP_INFO
+from passivewalk.model import dynamics as D
+from passivewalk.model.impact import impact_map, mirror_state
+from passivewalk.solvers.stepmap import Options, Walker, _step_core, N_STEP_INFO
 
 MIR = np.diag([1.0, -1.0, 1.0])
 

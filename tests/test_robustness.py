@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from passivewalk import STATUS_NAMES, Options, Walker, find_fixed_point, get_preset
 from passivewalk.cli import main
-from passivewalk.parameters import PARAM_NAMES, ParameterError, Parameters
+from passivewalk.model.parameters import PARAM_NAMES, ParameterError, Parameters
 
 from conftest import count_case as count  # noqa: E402
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from passivewalk import dynamics as D
-from passivewalk.reference import ReferenceWalker
-from passivewalk.stepmap import Options, Walker
+from passivewalk.model import dynamics as D
+from passivewalk.solvers.reference import ReferenceWalker
+from passivewalk.solvers.stepmap import Options, Walker
 
 
 def test_paper_fixed_point_maps_to_itself_within_rounding(walker, preset, p):
@@ -136,8 +136,8 @@ def test_integrator_failure_is_a_status(walker, preset):
 
 def test_continuation_step_limit():
     from passivewalk import Walker as Wk
-    from passivewalk.continuation import continue_gait
-    from passivewalk.parameters import get_preset
+    from passivewalk.solvers.continuation import continue_gait
+    from passivewalk.model.parameters import get_preset
     pre = get_preset("coleman2001")
     res = continue_gait(lambda q: Wk(q), pre.params, np.array(pre.state),
                         pre.params.replace(alpha=0.08), max_steps=2)

@@ -14,17 +14,17 @@ Main entry points::
 
 __version__ = "0.1.0"
 
-from . import _cache
+from passivewalk import _cache
 
 NUMBA_CACHE = _cache.configure()     # before any compiled kernel is defined
 
 
-from .continuation import ContinuationResult, continue_gait
-from .fixedpoint import FixedPointResult, fd_jacobian, find_fixed_point
-from .gait import GaitSolution, gait_to_dict, solve_gait
-from .parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters, ParameterWarning,
+from passivewalk.solvers.continuation import ContinuationResult, continue_gait
+from passivewalk.solvers.fixedpoint import FixedPointResult, fd_jacobian, find_fixed_point
+from passivewalk.analyses.gait import GaitSolution, gait_to_dict, solve_gait
+from passivewalk.model.parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters, ParameterWarning,
                          Preset, get_preset)
-from .stepmap import STATUS_NAMES, Options, StepResult, Walker
+from passivewalk.solvers.stepmap import STATUS_NAMES, Options, StepResult, Walker
 
 __all__ = [
     "__version__", "PARAM_NAMES", "PRESETS", "Parameters", "ParameterError", "ParameterWarning",

@@ -25,10 +25,10 @@ _PKG = Path(__file__).resolve().parent
 def source_hash() -> str:
     import numba
     h = hashlib.sha256(numba.__version__.encode())
-    for f in sorted(_PKG.glob("*.py")):
+    for f in sorted(_PKG.rglob("*.py")):
         data = f.read_bytes()
         if b"jit" in data or f.name == "_generated.py":
-            h.update(f.name.encode())
+            h.update(f.relative_to(_PKG).as_posix().encode())
             h.update(data)
     return h.hexdigest()[:16]
 

@@ -3,7 +3,7 @@
 Both paths integrate the same generated equations at rtol = atol = 1e-12 from
 the paper's rounded q*: the baseline is scipy ``solve_ivp`` (DOP853) with the
 equations as plain Python/numpy and scipy's event location
-(:mod:`passivewalk.reference`); the compiled path is :class:`Walker`.  Times are
+(:mod:`passivewalk.solvers.reference`); the compiled path is :class:`Walker`.  Times are
 medians of warm calls on one core (numba kernels here are serial; BLAS is not
 used in the hot path).  Accuracy: each path's P(q) against a much tighter run
 (compiled at 1e-14).  Because the machine is shared and noisy, compare the
@@ -17,11 +17,11 @@ import time
 
 import numpy as np
 
-from .cli_format import format_table
-from .fixedpoint import find_fixed_point
-from .parameters import get_preset
-from .reference import ReferenceWalker
-from .stepmap import Options, Walker, thread_count
+from passivewalk.presentation.cli_format import format_table
+from passivewalk.solvers.fixedpoint import find_fixed_point
+from passivewalk.model.parameters import get_preset
+from passivewalk.solvers.reference import ReferenceWalker
+from passivewalk.solvers.stepmap import Options, Walker, thread_count
 
 
 def _median_ms(fn, n: int) -> float:
@@ -35,7 +35,7 @@ def _median_ms(fn, n: int) -> float:
 
 def _lambdify_baseline_ms(pre, x, tol, repeats):
     """scipy DOP853 on ``sympy.lambdify`` of M and F (no cse): the literal 'obvious way'."""
-    from .derivation import lambdified_eom
+    from passivewalk.model.derivation import lambdified_eom
     f = lambdified_eom()
     p = tuple(pre.params.as_array())
 

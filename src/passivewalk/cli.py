@@ -13,7 +13,7 @@ import warnings
 
 import numpy as np
 
-from .parameters import PARAM_NAMES, ParameterError, ParameterWarning, get_preset, parse_assignment
+from passivewalk.model.parameters import PARAM_NAMES, ParameterError, ParameterWarning, get_preset, parse_assignment
 
 STATE_NAMES = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st", "dtheta_sw")
 
@@ -50,7 +50,7 @@ def _parse_state(text: str) -> np.ndarray:
 
 
 def _options(args):
-    from .stepmap import Options
+    from passivewalk.solvers.stepmap import Options
     try:
         return Options(rtol=args.rtol, atol=args.atol)
     except ValueError as exc:
@@ -67,7 +67,7 @@ def _add_model_args(p, state=False):
 
 
 def cmd_fixed_point(args) -> int:
-    from .gait import gait_to_dict, solve_gait
+    from passivewalk.analyses.gait import gait_to_dict, solve_gait
     sol = solve_gait(args.preset, _changes(args.set), options=_options(args),
                      jacobian=args.jacobian, fd_step=args.fd_step,
                      progress=(lambda s: print(f"continuation s={s:.3f}", file=sys.stderr))
@@ -91,7 +91,7 @@ def cmd_fixed_point(args) -> int:
 
 
 def cmd_step(args) -> int:
-    from .stepmap import Walker
+    from passivewalk.solvers.stepmap import Walker
     pre = get_preset(args.preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
@@ -119,7 +119,7 @@ def cmd_step(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from .reproduce import reproduction_table
+    from passivewalk.analyses.reproduce import reproduction_table
     rows, text = reproduction_table(args.preset)
     if args.json:
         print(json.dumps(rows))
@@ -129,7 +129,7 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import run_bench
+    from passivewalk.bench import run_bench
     if args.repeats < 3:
         raise UsageError(f"--repeats must be >= 3, got {args.repeats}")
     d = run_bench(repeats=args.repeats, progress=not args.json, lambdify=args.lambdify)
@@ -141,7 +141,7 @@ def cmd_bench(args) -> int:
 def _gait_params_state(args):
     """Parameters and a starting state for plot-gait / basin-slice: the gait solved at
     the preset with --set changes, or (plot-gait --state) the given state as is."""
-    from .gait import solve_gait
+    from passivewalk.analyses.gait import solve_gait
     pre = get_preset(args.preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
@@ -156,8 +156,8 @@ def _gait_params_state(args):
 
 
 def cmd_plot_gait(args) -> int:
-    from .figures import plot_eigenvalues, plot_gait
-    from .trajectory import simulate_gait
+    from passivewalk.presentation.figures import plot_eigenvalues, plot_gait
+    from passivewalk.analyses.trajectory import simulate_gait
     if args.steps < 1:
         raise UsageError("--steps must be >= 1")
     params, x0, fp = _gait_params_state(args)
@@ -171,7 +171,7 @@ def cmd_plot_gait(args) -> int:
         written += plot_eigenvalues(fp.eigenvalues, f"{args.out}_eigenvalues", title=title,
                                     reference=ref, formats=formats)
     if args.animation:
-        from .animation import animate_walker
+        from passivewalk.presentation.animation import animate_walker
         written.append(animate_walker(params, x0, args.animation_steps, args.animation,
                                       args.fps, options=opts, title=title, progress=True))
     d = {"files": [str(w) for w in written], "steps": list(traj.status),
@@ -196,8 +196,8 @@ def _pair(text: str, what: str) -> tuple[float, float]:
 
 
 def cmd_basin_slice(args) -> int:
-    from .basin import slice_grid
-    from .figures import plot_basin_slice
+    from passivewalk.analyses.basin import slice_grid
+    from passivewalk.presentation.figures import plot_basin_slice
     range_a, range_b = _pair(args.range_a, "--range-a"), _pair(args.range_b, "--range-b")
     params, x_star, fp = _gait_params_state(args)
     try:
@@ -230,7 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="passivewalk",
                  description="Stability of passive-dynamic walkers: the 3D walker of "
                              "Coleman, Garcia, Mombaur & Ruina (2001).")
-    from . import __version__
+    from passivewalk import __version__
     ap.add_argument("--version", action="version", version=f"passivewalk {__version__}")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
 

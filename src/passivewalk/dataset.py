@@ -42,7 +42,7 @@ import pyarrow as pa
 import pyarrow.dataset as pads
 import pyarrow.parquet as pq
 
-from .parameters import PARAM_NAMES
+from passivewalk.model.parameters import PARAM_NAMES
 
 __all__ = [
     "FORMAT_VERSION", "METADATA_KEY", "STATE_NAMES", "N_EIG", "Column", "COLUMNS",

@@ -42,7 +42,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from . import __version__
+from passivewalk import __version__
 
 __all__ = ["REPORT_FORMAT", "KINDS", "SECTIONS", "config_source", "file_provenance",
            "render_report", "build_report", "run_report", "manifest_of", "check_report"]
@@ -153,7 +153,7 @@ def config_source(config: Mapping[str, Any], path: str | None = None) -> str | N
     """The config file's path (default ``config/config.yaml``) if the resolved
     workflow config is that file's content (no ``--config`` overrides), else None
     (the report then says so; the resolved config is in the report either way)."""
-    from .configio import DEFAULT_CONFIG, ConfigFileError, load_config_yaml
+    from passivewalk.configio import DEFAULT_CONFIG, ConfigFileError, load_config_yaml
     path = path or DEFAULT_CONFIG
     try:
         return path if load_config_yaml(path) == dict(config) else None
@@ -167,7 +167,7 @@ _MD_KEYS = ("kind", "study", "config_hash", "basin_hash", "rays_hash", "package_
 
 def file_provenance(path: str | os.PathLike) -> dict[str, Any]:
     """Size, sha256 and, for Parquet files, the provenance stored in the file."""
-    from .dataset import read_metadata
+    from passivewalk.dataset import read_metadata
     p = Path(path)
     out: dict[str, Any] = {"path": str(path), "bytes": p.stat().st_size, "sha256": _sha256(p)}
     if p.suffix == ".parquet":
@@ -210,7 +210,7 @@ class _Context:
     """Caches of what the captions read, and the files the report references."""
 
     def __init__(self, manifest: Mapping[str, Any], base: Path):
-        from . import study as S
+        from passivewalk import study as S
         self.manifest = manifest
         self.base = base
         self.config = manifest.get("config") or {}
@@ -227,12 +227,12 @@ class _Context:
                 import pandas as pd
                 self._frames[path] = pd.read_csv(path)
             else:
-                from .dataset import read_table
+                from passivewalk.dataset import read_table
                 self._frames[path] = read_table(path).to_pandas()
         return self._frames[path]
 
     def meta(self, path: str) -> dict:
-        from .dataset import read_metadata
+        from passivewalk.dataset import read_metadata
         return read_metadata(path)
 
     def register(self, path: str) -> str:
@@ -322,7 +322,7 @@ def _reproduction(ctx: _Context, item) -> str:
            f"{_e(preset)}: Coleman, Garcia, Mombaur &amp; Ruina 2001): q* (post-heelstrike "
            "state, rad and rad/√(l/g)), the step period τ* (√(l/g)) and the largest "
            "eigenvalue modulus max|λ|.  The paper prints q* and τ* to 5 decimals and max|λ| "
-           f"to 7; the bounds are those of <code>passivewalk.reproduce</code>.  "
+           f"to 7; the bounds are those of <code>passivewalk.analyses.reproduce</code>.  "
            f"<b>{n_ok} of {len(df)}</b> quantities agree within their bounds.")
     body = _table(["quantity", "paper", "passivewalk", "difference", "bound", "within"], rows)
     return ctx.table(item, cap, body)
@@ -343,7 +343,7 @@ def _stability_map(ctx: _Context, item) -> str:
         s = df[df["stable"]].sort_values("max_abs_eigenvalue").iloc[0]
         best = (f"  The most stable gait: max|λ| = {s.max_abs_eigenvalue:.4f} at "
                 f"{_sym(a.param)} = {s[a.param]:.4g}, {_sym(b.param)} = {s[b.param]:.4g}.")
-    from .parameters import get_preset
+    from passivewalk.model.parameters import get_preset
     pre = get_preset(study.seed.preset).params.as_dict()
     cap = (f"Stability map of study <b>{_e(item['name'])}</b>"
            f"{' (' + _e(desc) + ')' if desc else ''}: the largest eigenvalue modulus "
@@ -391,7 +391,7 @@ def _eigenvalues(ctx: _Context, item) -> str:
             or not np.isfinite(rec.get("eig_re_0", np.nan)):
         return ctx.figure(item, f"No eigenvalues for study <b>{_e(item['name'])}</b>: "
                                 f"{_e(rec['status'])}: {_e(rec['reason'])}.")
-    from .dataset import N_EIG
+    from passivewalk.dataset import N_EIG
     ev = [complex(rec[f"eig_re_{k}"], rec[f"eig_im_{k}"]) for k in range(N_EIG)]
     shown, seen = [], set()
     for z in ev:
@@ -407,7 +407,7 @@ def _eigenvalues(ctx: _Context, item) -> str:
     rho = rec["max_abs_eigenvalue"]
     ref = ""
     if not study.seed.changes:
-        from .parameters import get_preset
+        from passivewalk.model.parameters import get_preset
         pub = get_preset(study.seed.preset).max_abs_eigenvalue
         ref = f" (published {pub:.7f}, difference {rho - pub:+.1e}; dotted circle)"
     cap = (f"Eigenvalues of the step map's Jacobian at the gait of study "
@@ -432,7 +432,7 @@ def _decay(ctx: _Context, item) -> str:
         curves.append(f"{_e(lab)} ({len(d) - 1} steps{_e(status)}, late rate "
                       f"{_num(rates.get(lab), '.3f')} per step)")
     cap = (f"Decay of perturbations of the gait of study <b>{_e(item['name'])}</b> "
-           "(<code>passivewalk.basin.perturbation_decay</code>; each perturbation is put back "
+           "(<code>passivewalk.analyses.basin.perturbation_decay</code>; each perturbation is put back "
            "on the Poincaré section, then iterated): the max-norm distance to q* after each "
            "step, semilog, with C·max|λ|<sup>n</sup> fitted through the second half of each curve "
            f"(dashed), max|λ| = {_num(rho, '.4f')}.  Curves: {'; '.join(curves)}.  The late "
@@ -448,7 +448,7 @@ def _animation(ctx: _Context, item) -> str:
     with Image.open(path) as im:
         frames, (w, h) = getattr(im, "n_frames", 1), im.size
     cap = (f"The gait of study <b>{_e(item['name'])}</b> walking "
-           f"(<code>passivewalk.animation.animate_walker</code>): {g.animation_steps} steps at "
+           f"(<code>passivewalk.presentation.animation.animate_walker</code>): {g.animation_steps} steps at "
            f"{g.fps} frames per second, one step per second ({frames} frames, {w}×{h} px, "
            f"{path.stat().st_size / 1e6:.2f} MB).  Left leg blue, right leg red; outboard "
            "masses on struts; footprints of past heelstrikes; the slope drawn with gravity "
@@ -471,7 +471,7 @@ def _basin_slice(ctx: _Context, item) -> str:
     md = ctx.meta(item["sources"][0])
     s = _summary_row(ctx, item, "slice")
     if s is None:       # no summary file: the same numbers from the slice itself
-        from .study import basin_summary_rows
+        from passivewalk.study import basin_summary_rows
         s = basin_summary_rows([item["sources"][0]], [])[0]
     solve_for = _sym(md.get("settings", {}).get("solve_for", "theta_sw"))
     fell = json.loads(s["fell_by_status"] or "{}")
@@ -495,7 +495,7 @@ def _rays(ctx: _Context, item) -> str:
     s = _summary_row(ctx, item, "rays") or {**md["summary"], **md["settings"],
                                              "n": md["summary"]["n_rays"]}
     r = md["rays"]
-    from .study import RaySpec
+    from passivewalk.study import RaySpec
     n_batches = RaySpec.from_dict(r).n_batches
     bounded = s.get("bounded_by")
     bounded = json.loads(bounded) if isinstance(bounded, str) else (bounded or {})
@@ -639,8 +639,8 @@ def manifest_of(html_text: str) -> dict[str, Any]:
 def render_report(manifest: Mapping[str, Any], output_dir: str | os.PathLike) -> str:
     """The report's HTML for ``manifest`` (see the module docstring); links relative
     to ``output_dir``, paths in the manifest relative to the working directory."""
-    from .dataset import config_hash, git_info
-    from .study import code_fingerprint
+    from passivewalk.dataset import config_hash, git_info
+    from passivewalk.study import code_fingerprint
     unknown = sorted({it["kind"] for it in manifest["items"]} - set(KINDS))
     if unknown:
         raise ValueError(f"report: unknown item kind(s) {unknown}; known: {', '.join(KINDS)}")
@@ -766,7 +766,7 @@ def build_report(manifest: Mapping[str, Any], output: str | os.PathLike) -> Path
 
 
 def _run_report(manifest: Mapping[str, Any], output: str, *, threads: int = 1) -> None:
-    from .study import log
+    from passivewalk.study import log
     out = build_report(manifest, output)
     log.info("wrote %s (%d bytes, %d items)", out, out.stat().st_size, len(manifest["items"]))
 
@@ -774,5 +774,5 @@ def _run_report(manifest: Mapping[str, Any], output: str, *, threads: int = 1) -
 def run_report(manifest: Mapping[str, Any], output: str, *, log_path: str | None = None,
                threads: int = 1) -> None:
     """Report job: :func:`build_report` with the job's logging (the workflow's entry point)."""
-    from .study import _job
+    from passivewalk.study import _job
     _job(_run_report)(manifest, output, log_path=log_path, threads=threads)

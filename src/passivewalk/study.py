@@ -26,7 +26,7 @@ Around a study's seed gait the workflow also runs basin probes -- slices
 their summary (:func:`basin_summary_rows`) and the decay of perturbations
 (:class:`GaitFigures`, :func:`solve_decay`) -- and the figure jobs
 (``run_*_figure``, :func:`run_stability_map`, :func:`run_animation`), which
-call :mod:`passivewalk.figures` and :mod:`passivewalk.animation`; a missing
+call :mod:`passivewalk.presentation.figures` and :mod:`passivewalk.presentation.animation`; a missing
 seed gait gives rows with status ``no_gait`` and figures that say why.
 
 All quantities are non-dimensional (m = l = g = 1): see :mod:`passivewalk.dataset`
@@ -52,15 +52,15 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from . import __version__
-from .continuation import continue_gait
-from .dataset import (N_EIG, STATE_NAMES, compare_tables, config_hash,
+from passivewalk import __version__
+from passivewalk.solvers.continuation import continue_gait
+from passivewalk.dataset import (N_EIG, STATE_NAMES, compare_tables, config_hash,
                       git_info, read_metadata, read_table, records_to_table,
                       write_table_atomic)
-from .fixedpoint import FixedPointResult, find_fixed_point
-from .parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters, ParameterWarning,
+from passivewalk.solvers.fixedpoint import FixedPointResult, find_fixed_point
+from passivewalk.model.parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters, ParameterWarning,
                          get_preset)
-from .stepmap import Options, Walker, thread_count
+from passivewalk.solvers.stepmap import Options, Walker, thread_count
 
 __all__ = [
     "StudyConfigError", "SolverSettings", "Axis", "Seed", "Study", "Target", "load_studies",
@@ -80,8 +80,9 @@ log = logging.getLogger("passivewalk.study")
 
 #: Modules whose code determines the numbers in the dataset (their source hash
 #: is recorded in the metadata and drives the workflow's cache-warming rule).
-CORE_MODULES = ("_generated", "dynamics", "integrator", "impact", "stepmap", "fixedpoint",
-                "continuation", "parameters", "gait", "study", "dataset")
+CORE_MODULES = ("model/_generated", "model/dynamics", "solvers/integrator", "model/impact",
+                "solvers/stepmap", "solvers/fixedpoint", "solvers/continuation",
+                "model/parameters", "analyses/gait", "study", "dataset")
 
 _NAME_CHARS = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-")
 
@@ -97,11 +98,11 @@ class SolverSettings:
     """Tolerances of every solve in a study.
 
     rtol, atol, t_max, max_steps, hip_min, ground_tol : step-map options
-        (:class:`passivewalk.stepmap.Options`; t_max in sqrt(l/g), hip_min and
+        (:class:`passivewalk.solvers.stepmap.Options`; t_max in sqrt(l/g), hip_min and
         ground_tol in l).
     newton_tol : max |P(q) - q| accepted as a fixed point.
     max_rel_step, min_ds : continuation's largest relative first step and
-        smallest path step (:func:`passivewalk.continuation.continue_gait`).
+        smallest path step (:func:`passivewalk.solvers.continuation.continue_gait`).
     allow_scuff : follow gaits past a mid-swing scuff (``Options.allow_scuff``):
         such gaits get min_clearance < 0 and stable = False instead of ending the
         branch, so stability maps show max|lambda| there too.  Default True.
@@ -230,7 +231,7 @@ class Study:
     def config_hash(self) -> str:
         """sha256 of the study's canonical description (seed, grid, solver) and the
         dataset format: equal hashes mean the same computation."""
-        from .dataset import FORMAT_VERSION
+        from passivewalk.dataset import FORMAT_VERSION
         return config_hash({"study": self.to_dict(), "format_version": FORMAT_VERSION})
 
     def seed_values(self) -> dict[str, float]:
@@ -391,7 +392,7 @@ def reproduce_studies(config: Mapping[str, Any], studies: Mapping[str, Study]) -
 RESERVED_BASIN_NAMES = ("summary",)
 
 #: State coordinates a basin slice can perturb (theta_sw is solved from the
-#: section constraint h_sw = 0, see :mod:`passivewalk.basin`).
+#: section constraint h_sw = 0, see :mod:`passivewalk.analyses.basin`).
 SLICE_COORDS = tuple(n for n in STATE_NAMES if n != "theta_sw")
 
 
@@ -420,7 +421,7 @@ def _spec_from_dict(d: Mapping[str, Any], parse):
 
 
 def _spec_hash(kind: str, spec: dict) -> str:
-    from .dataset import FORMAT_VERSION
+    from passivewalk.dataset import FORMAT_VERSION
     return config_hash({kind: spec, "format_version": FORMAT_VERSION})
 
 
@@ -429,7 +430,7 @@ class BasinSpec:
     """A basin slice of a study's seed gait over two state coordinates.
 
     n_steps : steps iterated per cell.  conv_tol : max-norm distance to q* that
-    counts as converged (None: :func:`passivewalk.basin.default_conv_tol`).
+    counts as converged (None: :func:`passivewalk.analyses.basin.default_conv_tol`).
     """
 
     name: str
@@ -523,7 +524,7 @@ def _positive(where: str, value: Any) -> float:
 @dataclass(frozen=True)
 class RaySpec:
     """Basin radii of a study's seed gait along ``k`` random rays
-    (:func:`passivewalk.basin.ray_radii`), computed in batches of ``batch_size``
+    (:func:`passivewalk.analyses.basin.ray_radii`), computed in batches of ``batch_size``
     rays, one job each: batch i holds rays i*batch_size ... (ray_offset =
     i*batch_size), so the batches together are exactly the k rays of one
     ``ray_radii(k=k, seed=seed)`` call.  r_max, n_samples, n_bisect, n_steps,
@@ -614,7 +615,7 @@ class GaitFigures:
     """Figures of a study's seed gait: the paper's Fig. 2 over ``steps`` steps,
     its eigenvalues, the decay of ``perturbations`` of q* (each a tuple of
     (coordinate, delta) pairs; rad or rad/sqrt(l/g)) over ``decay_steps`` steps
-    (:func:`passivewalk.basin.perturbation_decay`), and an animation of
+    (:func:`passivewalk.analyses.basin.perturbation_decay`), and an animation of
     ``animation_steps`` steps at ``fps`` frames per second (one step per second)."""
 
     study: str
@@ -707,7 +708,7 @@ def code_fingerprint() -> str:
 
 def study_metadata(study: Study, kind: str, col: int | None = None) -> dict[str, Any]:
     """Provenance stored in each file: no timestamps (reproducible content)."""
-    from .dataset import FORMAT_VERSION
+    from passivewalk.dataset import FORMAT_VERSION
     md = {"format": "passivewalk-gaits", "format_version": FORMAT_VERSION, "kind": kind,
           "study": study.name, "config_hash": study.config_hash,
           "study_config": study.to_dict(), "tolerances": study.solver.as_dict(),
@@ -936,8 +937,8 @@ def aggregate_records(study: Study, parts: Sequence[tuple[int, Sequence[Mapping]
 
 def reproduction_rows(study: Study, record: Mapping[str, Any]) -> list[dict[str, Any]]:
     """The study's gait beside the preset's published values (quantity, paper,
-    ours, difference, bound, ok), with the bounds of :mod:`passivewalk.reproduce`."""
-    from .reproduce import BOUNDS
+    ours, difference, bound, ok), with the bounds of :mod:`passivewalk.analyses.reproduce`."""
+    from passivewalk.analyses.reproduce import BOUNDS
     pre = get_preset(study.seed.preset)
     ok_status = record["status"] == "ok"
     items = [(n, p, record.get(n), BOUNDS["state"]) for n, p in zip(STATE_NAMES, pre.state)]
@@ -971,7 +972,7 @@ def warm_cache() -> dict[str, Any]:
     cont = continue_gait(lambda p: Walker(p, Options()), pre.params, fp.state, p1)
     extra = {}
     try:  # the basin kernel (iterate_batch), through its public entry point
-        from .basin import classify_states
+        from passivewalk.analyses.basin import classify_states
         out = classify_states(np.vstack([fp.state, fp.state]), pre.params, fp.state,
                               n_steps=2, conv_tol=1e-8, threads=1)
         extra["basin"] = str(out["outcome"].iloc[0]) if "outcome" in out else "ok"
@@ -1154,7 +1155,7 @@ def _figure_targets(outputs) -> tuple[list[Path], Path, tuple[str, ...]]:
 
 def _save_figures(outputs, draw: Callable[[Path, tuple[str, ...]], Sequence]) -> list[Path]:
     """``draw(stem, formats)`` writes stem.<format> and returns the paths (as the
-    :mod:`passivewalk.figures` functions do); each is written under a hidden
+    :mod:`passivewalk.presentation.figures` functions do); each is written under a hidden
     temporary name, then renamed onto its output, so no partial figure is left."""
     outs, tmp, formats = _figure_targets(outputs)
     written = draw(tmp, formats)
@@ -1177,7 +1178,7 @@ def _message_figure(title: str, text: str):
 
 def _save_message(outputs, title: str, text: str) -> list[Path]:
     """A figure that only says why there is nothing to draw (e.g. no seed gait)."""
-    from .figures import save_figure
+    from passivewalk.presentation.figures import save_figure
     log.warning("%s: %s", title, text)
     outs, tmp, formats = _figure_targets(outputs)
     if formats == ("gif",):                 # an animation: one still frame
@@ -1213,11 +1214,11 @@ def _progress(msg: str) -> None:
 @_job
 def run_stability_map(spec: Mapping[str, Any] | Study, aggregate: str, outputs, *,
                       threads: int = 1) -> None:
-    """Figure job: :func:`passivewalk.figures.plot_stability_map` of a grid study --
+    """Figure job: :func:`passivewalk.presentation.figures.plot_stability_map` of a grid study --
     max|lambda| (diverging, centred at 1), step period and least clearance over the
     two grid parameters; no-gait points hatched, the stable region outlined, the
     preset's published gait marked (PNG, SVG, ...: one per output)."""
-    from .figures import plot_stability_map
+    from passivewalk.presentation.figures import plot_stability_map
     study = _study(spec)
     frame = _checked_table(aggregate, study, "aggregate").to_pandas()
     if not study.has_grid:
@@ -1237,11 +1238,11 @@ def run_stability_map(spec: Mapping[str, Any] | Study, aggregate: str, outputs, 
 
 def solve_basin(spec: BasinSpec, study: Study, seed: Mapping[str, Any], threads: int = 1):
     """The basin slice of the seed gait (a pandas DataFrame, one row per cell, the
-    columns of :func:`passivewalk.basin.slice_grid`) and its settings (dict).
+    columns of :func:`passivewalk.analyses.basin.slice_grid`) and its settings (dict).
 
     Without a seed gait every cell is ``invalid`` with status ``no_gait``."""
     import pandas as pd
-    from .basin import slice_grid
+    from passivewalk.analyses.basin import slice_grid
     if seed["status"] != "ok":
         rows = [{"i_a": i, "i_b": j, "coord_a": spec.a.coord, "coord_b": spec.b.coord,
                  "delta_a": da, "delta_b": db, "outcome": "invalid", "status": "no_gait",
@@ -1268,7 +1269,7 @@ def solve_basin(spec: BasinSpec, study: Study, seed: Mapping[str, Any], threads:
 def run_basin_slice(spec: Mapping[str, Any], study_spec: Mapping[str, Any], seed: str,
                     output: str, *, threads: int = 1) -> None:
     """Basin job: read the study's seed, compute the slice, write Parquet."""
-    from .dataset import table_from_frame
+    from passivewalk.dataset import table_from_frame
     basin = BasinSpec.from_dict(spec)
     study = _study(study_spec)
     [seed_rec] = _read_records(seed, study, "seed")
@@ -1281,9 +1282,9 @@ def run_basin_slice(spec: Mapping[str, Any], study_spec: Mapping[str, Any], seed
 
 @_job
 def run_basin_figure(table: str, outputs, *, threads: int = 1) -> None:
-    """Figure job: :func:`passivewalk.figures.plot_basin_slice` of a basin table
+    """Figure job: :func:`passivewalk.presentation.figures.plot_basin_slice` of a basin table
     (outcome of every cell, steps to converge; PNG, SVG, ...: one per output)."""
-    from .figures import plot_basin_slice
+    from passivewalk.presentation.figures import plot_basin_slice
     md = read_metadata(table)
     b = md.get("basin", {})
     title = (f"basin slice {b.get('name', '')} of study {md.get('study', '')}"
@@ -1295,7 +1296,7 @@ def run_basin_figure(table: str, outputs, *, threads: int = 1) -> None:
 
 # --- basin radii along rays ------------------------------------------------------
 
-#: Columns of a ray table: those of :func:`passivewalk.basin.ray_radii`'s ``rays``,
+#: Columns of a ray table: those of :func:`passivewalk.analyses.basin.ray_radii`'s ``rays``,
 #: the number of regular samples that converged, and status/reason of the ray.
 RAY_COLUMNS = ("ray", "radius", "radius_hi", "bounded_by", "censored", "star_shaped",
                "outer_radius", "n_evals", *[f"d_{n}" for n in STATE_NAMES], "radius_maxnorm",
@@ -1321,7 +1322,7 @@ def solve_rays(spec: RaySpec, batch: int, study: Study, seed: Mapping[str, Any],
     ray, sorted) and the settings (dict).  Without a seed gait every ray has
     status ``no_gait`` and no radius."""
     import pandas as pd
-    from .basin import ray_radii
+    from passivewalk.analyses.basin import ray_radii
     offset, count = spec.batch(batch)
     if seed["status"] != "ok":
         why = f"no seed gait: {seed['status']}: {seed['reason']}"
@@ -1360,10 +1361,10 @@ def _finite_or_none(d: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def rays_summary(rays, n_samples: int) -> dict[str, Any]:
-    """Radius statistics of a ray table (:func:`passivewalk.basin.ray_summary` of the
+    """Radius statistics of a ray table (:func:`passivewalk.analyses.basin.ray_summary` of the
     rays with a gait) plus ``n_rays``, ``n_no_gait`` and ``converged_fraction``:
     the fraction of the regular samples (r = r_max j / n_samples) that converge."""
-    from .basin import ray_summary
+    from passivewalk.analyses.basin import ray_summary
     ok = rays[rays["status"] == "ok"]
     out: dict[str, Any] = {"n_rays": int(len(rays)), "n_no_gait": int(len(rays) - len(ok))}
     out.update(ray_summary(ok) if len(ok) else {"k": 0})
@@ -1377,7 +1378,7 @@ def run_ray_batch(spec: Mapping[str, Any], study_spec: Mapping[str, Any], batch:
                   seed: str, output: str, *, threads: int = 1) -> None:
     """Ray job: one batch of a ray set of a study's seed gait, written as Parquet
     (the hive key ``batch`` is in the path, not in the file)."""
-    from .dataset import table_from_frame
+    from passivewalk.dataset import table_from_frame
     rays = RaySpec.from_dict(spec)
     study, rec, _ = _seed_gait(study_spec, seed)
     frame, settings = solve_rays(rays, int(batch), study, rec, threads)
@@ -1396,7 +1397,7 @@ def run_ray_aggregate(spec: Mapping[str, Any], study_spec: Mapping[str, Any],
     """Aggregate job: every batch of a ray set into one file sorted by ``ray``
     (with a ``batch`` column), checked complete; the summary in its metadata."""
     import pandas as pd
-    from .dataset import table_from_frame
+    from passivewalk.dataset import table_from_frame
     rays = RaySpec.from_dict(spec)
     study = _study(study_spec)
     frames, batches, settings = [], [], {}
@@ -1428,8 +1429,8 @@ def run_ray_aggregate(spec: Mapping[str, Any], study_spec: Mapping[str, Any],
 
 @_job
 def run_ray_figure(rays: str, outputs, *, threads: int = 1) -> None:
-    """Figure job: :func:`passivewalk.figures.plot_ray_radii` of a ray set."""
-    from .figures import plot_ray_radii
+    """Figure job: :func:`passivewalk.presentation.figures.plot_ray_radii` of a ray set."""
+    from passivewalk.presentation.figures import plot_ray_radii
     md = read_metadata(rays)
     frame = read_table(rays).to_pandas()
     ok = frame[frame["status"] == "ok"]
@@ -1462,8 +1463,8 @@ def basin_summary_rows(slices: Sequence[str], rays: Sequence[str]) -> list[dict[
     """One row per basin slice (``kind`` slice: outcome counts, converged fraction,
     steps to converge) and per ray set (``kind`` rays: radius statistics, censored
     and non-star-shaped counts, the converged fraction of the regular samples)."""
-    from .basin import slice_summary
-    from .dataset import canonical_json
+    from passivewalk.analyses.basin import slice_summary
+    from passivewalk.dataset import canonical_json
     rows = []
     for path in slices:
         table = read_table(path)
@@ -1512,7 +1513,7 @@ def run_basin_summary(slices: Sequence[str], rays: Sequence[str], output: str, *
                       threads: int = 1) -> None:
     """Summary job: :func:`basin_summary_rows` of every slice and ray set, as Parquet."""
     import pyarrow as pa
-    from .dataset import FORMAT_VERSION, METADATA_KEY, canonical_json
+    from passivewalk.dataset import FORMAT_VERSION, METADATA_KEY, canonical_json
     rows = basin_summary_rows(slices, rays)
     for r in rows:
         log.info("%s %s: converged fraction %s, median radius %s", r["kind"], r["name"],
@@ -1531,9 +1532,9 @@ def run_basin_summary(slices: Sequence[str], rays: Sequence[str], output: str, *
 def run_gait_figure(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, outputs, *,
                     threads: int = 1) -> None:
     """Figure job: the paper's Fig. 2 for a study's seed gait
-    (:func:`passivewalk.trajectory.simulate_gait` + :func:`passivewalk.figures.plot_gait`)."""
-    from .figures import plot_gait
-    from .trajectory import simulate_gait
+    (:func:`passivewalk.analyses.trajectory.simulate_gait` + :func:`passivewalk.presentation.figures.plot_gait`)."""
+    from passivewalk.presentation.figures import plot_gait
+    from passivewalk.analyses.trajectory import simulate_gait
     study, rec, why = _seed_gait(spec, seed)
     g = GaitFigures.from_dict(gait)
     title = f"Fig. 2 for the gait of study {study.name}"
@@ -1552,9 +1553,9 @@ def run_gait_figure(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str,
 def run_eigenvalue_figure(spec: Mapping[str, Any], seed: str, outputs, *,
                           threads: int = 1) -> None:
     """Figure job: the eigenvalues of a study's seed gait in the complex plane with
-    the unit circle (:func:`passivewalk.figures.plot_eigenvalues`); the published
+    the unit circle (:func:`passivewalk.presentation.figures.plot_eigenvalues`); the published
     max|lambda| as a reference circle when the seed is an unchanged preset."""
-    from .figures import plot_eigenvalues
+    from passivewalk.presentation.figures import plot_eigenvalues
     study, rec, why = _seed_gait(spec, seed)
     title = f"Eigenvalues of the gait of study {study.name}"
     if why is None and rec.get("eig_re_0") is None:
@@ -1587,12 +1588,12 @@ def late_decay_rate(frame) -> float:
 
 def solve_decay(gait: GaitFigures, study: Study, seed: Mapping[str, Any]):
     """Distance to q* step by step after each perturbation of ``gait``
-    (:func:`passivewalk.basin.perturbation_decay`): a DataFrame with
+    (:func:`passivewalk.analyses.basin.perturbation_decay`): a DataFrame with
     :data:`DECAY_COLUMNS`.  A perturbation that cannot be put on the section, or
     a missing seed gait, is one row with its status and reason."""
     import pandas as pd
-    from .basin import perturbation_decay
-    from .dataset import canonical_json
+    from passivewalk.analyses.basin import perturbation_decay
+    from passivewalk.dataset import canonical_json
     rows = []
     for pert in gait.perturbations:
         base = {"label": GaitFigures.label(pert), "perturbation": canonical_json(dict(pert))}
@@ -1621,7 +1622,7 @@ def run_decay(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, outpu
               threads: int = 1) -> None:
     """Decay job: :func:`solve_decay` of a study's seed gait, as Parquet; the seed's
     max|lambda| and each curve's :func:`late_decay_rate` in the metadata."""
-    from .dataset import table_from_frame
+    from passivewalk.dataset import table_from_frame
     study, rec, _ = _seed_gait(spec, seed)
     g = GaitFigures.from_dict(gait)
     frame = solve_decay(g, study, rec)
@@ -1635,9 +1636,9 @@ def run_decay(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, outpu
 
 @_job
 def run_decay_figure(decay: str, outputs, *, threads: int = 1) -> None:
-    """Figure job: :func:`passivewalk.figures.plot_decay` of a decay table against
+    """Figure job: :func:`passivewalk.presentation.figures.plot_decay` of a decay table against
     C max|lambda|^n."""
-    from .figures import plot_decay
+    from passivewalk.presentation.figures import plot_decay
     md = read_metadata(decay)
     frame = read_table(decay).to_pandas()
     title = f"Decay of perturbations of the gait of study {md.get('study', '')}"
@@ -1653,9 +1654,9 @@ def run_decay_figure(decay: str, outputs, *, threads: int = 1) -> None:
 @_job
 def run_animation(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, output: str, *,
                   threads: int = 1) -> None:
-    """Animation job: :func:`passivewalk.animation.animate_walker` of a study's seed
+    """Animation job: :func:`passivewalk.presentation.animation.animate_walker` of a study's seed
     gait (GIF), progress in the log."""
-    from .animation import animate_walker
+    from passivewalk.presentation.animation import animate_walker
     study, rec, why = _seed_gait(spec, seed)
     g = GaitFigures.from_dict(gait)
     title = f"{study.name}: the gait walking"
@@ -1672,5 +1673,5 @@ def run_animation(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, o
 
 def compare_with_expected(actual_path: str, expected_csv: str, tol: float = 1e-9) -> list[str]:
     """Differences between an aggregate file and a CSV of expected rows."""
-    from .dataset import read_csv
+    from passivewalk.dataset import read_csv
     return compare_tables(read_table(actual_path), read_csv(expected_csv), tol=tol)

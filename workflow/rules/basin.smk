@@ -1,4 +1,4 @@
-# Basins of attraction of studies' seed gaits (passivewalk.basin): slices, radii
+# Basins of attraction of studies' seed gaits (passivewalk.analyses.basin): slices, radii
 # along random rays (one job per batch), their summary, and their figures.
 
 

@@ -1,4 +1,4 @@
-"""GIF of a study's seed gait walking (passivewalk.animation.animate_walker)."""
+"""GIF of a study's seed gait walking (passivewalk.presentation.animation.animate_walker)."""
 
 from passivewalk.study import run_animation
 

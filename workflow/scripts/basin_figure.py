@@ -1,4 +1,4 @@
-"""Figure of a basin slice (passivewalk.figures.plot_basin_slice): PNG and SVG."""
+"""Figure of a basin slice (passivewalk.presentation.figures.plot_basin_slice): PNG and SVG."""
 
 from passivewalk.study import run_basin_figure
 

@@ -1,4 +1,4 @@
-"""A basin slice of a study's seed gait (passivewalk.basin.slice_grid)."""
+"""A basin slice of a study's seed gait (passivewalk.analyses.basin.slice_grid)."""
 
 from passivewalk.study import run_basin_slice
 

@@ -1,4 +1,4 @@
-"""Decay of perturbations of a study's seed gait (passivewalk.basin.perturbation_decay)."""
+"""Decay of perturbations of a study's seed gait (passivewalk.analyses.basin.perturbation_decay)."""
 
 from passivewalk.study import run_decay
 

@@ -1,4 +1,4 @@
-"""Decay of perturbations against C max|lambda|^n (passivewalk.figures.plot_decay)."""
+"""Decay of perturbations against C max|lambda|^n (passivewalk.presentation.figures.plot_decay)."""
 
 from passivewalk.study import run_decay_figure
 

@@ -1,4 +1,4 @@
-"""One batch of basin radii along random rays (passivewalk.basin.ray_radii)."""
+"""One batch of basin radii along random rays (passivewalk.analyses.basin.ray_radii)."""
 
 from passivewalk.study import run_ray_batch
 

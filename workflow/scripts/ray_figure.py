@@ -1,4 +1,4 @@
-"""Distribution of basin radii (passivewalk.figures.plot_ray_radii): PNG and SVG."""
+"""Distribution of basin radii (passivewalk.presentation.figures.plot_ray_radii): PNG and SVG."""
 
 from passivewalk.study import run_ray_figure
 

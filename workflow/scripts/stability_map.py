@@ -1,4 +1,4 @@
-"""Stability map of a grid study (passivewalk.figures.plot_stability_map): PNG and SVG."""
+"""Stability map of a grid study (passivewalk.presentation.figures.plot_stability_map): PNG and SVG."""
 
 from passivewalk.study import run_stability_map
 

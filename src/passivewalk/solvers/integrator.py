@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
-from .dynamics import (N_STATE, foot_height, foot_height_rate, hip_height, jit,
+from passivewalk.model.dynamics import (N_STATE, foot_height, foot_height_rate, hip_height, jit,
                        normal_force, rhs_variational, rhs_work)
 
 N_STAGES = _dc.N_STAGES                       # 12

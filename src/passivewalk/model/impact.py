@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dynamics import (CS_STEP, N_STATE, impact_post, impact_pre, jit, solve_linear,
+from passivewalk.model.dynamics import (CS_STEP, N_STATE, impact_post, impact_pre, jit, solve_linear,
                        velocities)
 
 PI = np.pi

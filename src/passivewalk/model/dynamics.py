@@ -15,7 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from . import _generated as G
+from passivewalk.model import _generated as G
 
 jit = nb.njit(cache=True, nogil=True, error_model="numpy")
 

@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from .dynamics import foot_height, frames, points, rhs, velocities
-from .parameters import Parameters
-from .stepmap import Options, Walker
+from passivewalk.model.dynamics import foot_height, frames, points, rhs, velocities
+from passivewalk.model.parameters import Parameters
+from passivewalk.solvers.stepmap import Options, Walker
 
 __all__ = ["GaitTrajectory", "simulate_gait", "POINT_NAMES"]
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from .cli_format import format_table
-from .gait import solve_gait
-from .parameters import get_preset
+from passivewalk.presentation.cli_format import format_table
+from passivewalk.analyses.gait import solve_gait
+from passivewalk.model.parameters import get_preset
 
 STATE_LABELS = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st", "dtheta_sw")
 

@@ -19,11 +19,11 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from . import integrator as I
-from .dynamics import (N_STATE, N_VAR, foot_height, foot_height_gradient, foot_height_rate,
+from passivewalk.solvers import integrator as I
+from passivewalk.model.dynamics import (N_STATE, N_VAR, foot_height, foot_height_gradient, foot_height_rate,
                        hip_height, jit, normal_force, rhs)
-from .impact import impact_jacobian, impact_map, normal_impulse
-from .parameters import Parameters
+from passivewalk.model.impact import impact_jacobian, impact_map, normal_impulse
+from passivewalk.model.parameters import Parameters
 
 STATUS_NAMES = {
     I.STATUS_OK: "ok",

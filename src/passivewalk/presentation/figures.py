@@ -98,7 +98,7 @@ def plot_gait(traj, stem, *, title: str | None = None, formats=DEFAULT_FORMATS,
     theta_st + theta_sw - pi (stance pitch theta_st dashed); (b) swing-foot
     clearance h_sw; (c) heading phi and bank psi of the real (un-mirrored)
     walker -- against time, over the steps of ``traj`` (a
-    :class:`~passivewalk.trajectory.GaitTrajectory`; the paper shows two).
+    :class:`~passivewalk.analyses.trajectory.GaitTrajectory`; the paper shows two).
     """
     fig = Figure(figsize=figsize)
     axs = fig.subplots(3, 1, sharex=True)
@@ -190,7 +190,7 @@ def _category(outcome: str, status: str) -> str:
 
 def plot_basin_slice(table: pd.DataFrame, stem, *, title: str | None = None,
                      formats=DEFAULT_FORMATS, dpi: int = 150, figsize=(10.0, 4.2)) -> list[Path]:
-    """A basin slice (the ``table`` of :func:`passivewalk.basin.slice_grid`): left,
+    """A basin slice (the ``table`` of :func:`passivewalk.analyses.basin.slice_grid`): left,
     the outcome of every cell in categorical colours (failures split by the step
     map's status) with a legend; right, steps to converge (converged cells only).
     The fixed point (delta = 0) is marked with a star."""
@@ -256,7 +256,7 @@ def plot_basin_slice(table: pd.DataFrame, stem, *, title: str | None = None,
 def plot_ray_radii(rays: pd.DataFrame, stem, *, title: str | None = None,
                    formats=DEFAULT_FORMATS, dpi: int = 150, figsize=(11.0, 3.8)) -> list[Path]:
     """Distribution of basin radii along random rays (``rays`` of
-    :func:`passivewalk.basin.ray_radii`, possibly several batches concatenated):
+    :func:`passivewalk.analyses.basin.ray_radii`, possibly several batches concatenated):
     histogram, empirical CDF (censored rays and non-star-shaped rays' outer
     radii marked) and, per coordinate, the rank correlation between a ray's
     |direction component| and its radius (negative: perturbing that coordinate
@@ -323,7 +323,7 @@ def plot_ray_radii(rays: pd.DataFrame, stem, *, title: str | None = None,
 def plot_decay(decays, max_abs_eigenvalue: float, stem, *, title: str | None = None,
                formats=DEFAULT_FORMATS, dpi: int = 150, figsize=(5.6, 3.8)) -> list[Path]:
     """Distance to the fixed point over steps (semilog) for one or more perturbations
-    (a DataFrame of :func:`passivewalk.basin.perturbation_decay` or a {label: df}
+    (a DataFrame of :func:`passivewalk.analyses.basin.perturbation_decay` or a {label: df}
     dict), with C max|lambda|^n fitted through the second half of each curve."""
     if isinstance(decays, pd.DataFrame):
         decays = {"perturbation": decays}

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._generated import PARAM_NAMES
+from passivewalk.model._generated import PARAM_NAMES
 
 __all__ = ["PARAM_NAMES", "Parameters", "Preset", "PRESETS", "get_preset",
            "ParameterError", "ParameterWarning", "parse_assignment"]

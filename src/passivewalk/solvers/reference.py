@@ -4,7 +4,7 @@ Python/numpy, with scipy's event location.  No numba anywhere.
 This is the obvious implementation, kept as an independent cross-check of the
 compiled path (its integrator, event location and impact are separate code)
 and as the baseline of ``passivewalk bench``.  Same conventions as
-:mod:`passivewalk.stepmap`.
+:mod:`passivewalk.solvers.stepmap`.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _generated as G
-from .parameters import Parameters
+from passivewalk.model import _generated as G
+from passivewalk.model.parameters import Parameters
 
 
 class ReferenceWalker:

@@ -20,8 +20,8 @@ from typing import Callable
 
 import numpy as np
 
-from .fixedpoint import FixedPointResult, find_fixed_point
-from .parameters import PARAM_NAMES, Parameters, ParameterError, ParameterWarning
+from passivewalk.solvers.fixedpoint import FixedPointResult, find_fixed_point
+from passivewalk.model.parameters import PARAM_NAMES, Parameters, ParameterError, ParameterWarning
 
 __all__ = ["ContinuationResult", "continue_gait", "path_parameters"]
 

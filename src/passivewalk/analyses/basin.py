@@ -39,11 +39,11 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from .dynamics import foot_height, foot_height_gradient, foot_height_rate, normal_force, rhs
-from .parameters import Parameters
-from .stepmap import (STATUS_NAMES, Options, Walker, default_threads, iterate_batch,
+from passivewalk.model.dynamics import foot_height, foot_height_gradient, foot_height_rate, normal_force, rhs
+from passivewalk.model.parameters import Parameters
+from passivewalk.solvers.stepmap import (STATUS_NAMES, Options, Walker, default_threads, iterate_batch,
                       thread_count)
-from . import integrator as _I
+from passivewalk.solvers import integrator as _I
 
 __all__ = [
     "STATE_NAMES", "OUTCOMES", "SectionPoint", "project_to_section", "project_many",

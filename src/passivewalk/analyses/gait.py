@@ -11,10 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .continuation import ContinuationResult, continue_gait
-from .fixedpoint import DEFAULT_FD_STEP, FixedPointResult, find_fixed_point
-from .parameters import ParameterWarning, Parameters, get_preset
-from .stepmap import Options, Walker
+from passivewalk.solvers.continuation import ContinuationResult, continue_gait
+from passivewalk.solvers.fixedpoint import DEFAULT_FD_STEP, FixedPointResult, find_fixed_point
+from passivewalk.model.parameters import ParameterWarning, Parameters, get_preset
+from passivewalk.solvers.stepmap import Options, Walker
 
 __all__ = ["GaitSolution", "solve_gait", "gait_to_dict"]
 

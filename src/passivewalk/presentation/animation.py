@@ -7,7 +7,7 @@ there), and the hinge between the hips; the left leg is blue, the right one
 red.  The slope is drawn as a grey plane with lines across it, and the
 contact points of past heelstrikes as footprints.  The scene is shown with
 gravity vertical (the slope tilted by alpha), from a fixed camera covering all
-steps.  The motion comes from :func:`passivewalk.trajectory.simulate_gait`
+steps.  The motion comes from :func:`passivewalk.analyses.trajectory.simulate_gait`
 (the core step map's own trajectory, un-mirrored and placed step after step).
 """
 
@@ -21,9 +21,9 @@ from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from .parameters import Parameters
-from .stepmap import Options
-from .trajectory import GaitTrajectory, simulate_gait
+from passivewalk.model.parameters import Parameters
+from passivewalk.solvers.stepmap import Options
+from passivewalk.analyses.trajectory import GaitTrajectory, simulate_gait
 
 __all__ = ["animate_walker", "walker_segments"]
 
@@ -92,7 +92,7 @@ def animate_walker(params: Parameters, x_star, n_steps: int = 6, path="walker.gi
 
     frames_per_step : default ``fps`` (one step per second of animation; the
     paper's step takes ~1 time unit sqrt(l/g)).  ``trajectory`` : reuse a
-    :func:`~passivewalk.trajectory.simulate_gait` result instead of simulating.
+    :func:`~passivewalk.analyses.trajectory.simulate_gait` result instead of simulating.
     A failing step (a perturbed state that falls) is drawn up to the failure.
     progress : None, True (stderr) or a callable taking a message.
     Returns the path.  Defaults: 6 steps, 91 frames of 480x336 px, ~0.45 MB, ~3 s.
