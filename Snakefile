@@ -10,7 +10,7 @@
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from passivewalk.configio import ConfigFileError, merge_config
+from passivewalk.study.configio import ConfigFileError, merge_config
 
 min_version("9.0")
 
@@ -34,5 +34,5 @@ include: "workflow/rules/gait.smk"
 
 rule all:
     input:
-        all_outputs(),
+        P.all_outputs(PLAN, REPORT_INPUTS),
     default_target: True

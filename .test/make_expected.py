@@ -18,7 +18,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from passivewalk.dataset import read_table, to_csv
+from passivewalk.study.dataset import read_table, to_csv
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent

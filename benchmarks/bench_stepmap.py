@@ -8,7 +8,7 @@ The same as ``passivewalk bench``; prints the table and then the JSON object.
 import argparse
 import json
 
-from passivewalk.bench import run_bench
+from passivewalk.jobs.bench import run_bench
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from passivewalk.cli import main
+from passivewalk.cli import UsageError, _value_options, build_parser, join_negative_values, main
 
 COMMANDS = ["reproduce", "fixed-point", "step", "bench", "plot-gait", "basin-slice"]
 
@@ -89,3 +89,18 @@ def test_reproduce_table(capsys):
     assert main(["reproduce"]) == 0
     out = capsys.readouterr().out
     assert "max|lambda|" in out and "0.8391560" in out and "NO" not in out
+
+
+def test_negative_ranges_are_values_as_typed():
+    """`--range-a -0.015,0.015` (as the README prints it) is the option's value."""
+    ap = build_parser()
+    argv = ["basin-slice", "--a", "psi", "--range-a", "-0.015,0.015", "--b", "dpsi",
+            "--range-b", "-.02,0.02", "--json"]
+    args = ap.parse_args(join_negative_values(argv, _value_options(ap)))
+    assert (args.range_a, args.range_b, args.json) == ("-0.015,0.015", "-.02,0.02", True)
+    # flags are not given a value; other tokens are left alone
+    assert join_negative_values(["--json", "-1"], _value_options(ap)) == ["--json", "-1"]
+    assert join_negative_values(["--range-a", "0,1"], _value_options(ap)) == ["--range-a", "0,1"]
+    # without the rewrite the parser refuses it: the rewrite is what makes it work
+    with pytest.raises(UsageError, match="expected one argument"):
+        ap.parse_args(argv)

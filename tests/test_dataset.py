@@ -12,7 +12,7 @@ import pyarrow.dataset as pads
 import pytest
 
 from passivewalk import PARAM_NAMES, get_preset
-from passivewalk import dataset as D
+from passivewalk.study import dataset as D
 
 
 def _record(col=0, row=0, **over):
@@ -102,7 +102,7 @@ def test_killed_writer_leaves_no_partial_parquet(tmp_path):
     code = textwrap.dedent(f"""
         import sys, time
         import pyarrow.parquet as pq
-        from passivewalk import dataset as D
+        from passivewalk.study import dataset as D
         sys.path.insert(0, {os.path.dirname(__file__)!r})
         from test_dataset import _record
         real = pq.write_table

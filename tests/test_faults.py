@@ -32,8 +32,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import count_case
-from passivewalk import dataset as D
-from passivewalk import study as S
+from passivewalk.study import dataset as D
+from passivewalk.jobs import grid as JG
+from passivewalk.study import config as SC
+from passivewalk.study import plan as SP
+from passivewalk.study import specs as SS
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
@@ -44,17 +47,17 @@ def tiny_parts(tmp_path_factory):
     """The CI study's 'tiny' grid computed in-process: its parts and aggregate."""
     d = tmp_path_factory.mktemp("faults")
     cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    study = S.load_studies(cfg)["tiny"]
+    study = SP.load_studies(cfg)["tiny"]
     spec = study.to_dict()
-    S.run_seed(spec, str(d / "seed.parquet"))
-    S.run_spine(spec, str(d / "seed.parquet"), str(d / "spine.parquet"))
+    JG.run_seed(spec, str(d / "seed.parquet"))
+    JG.run_spine(spec, str(d / "seed.parquet"), str(d / "spine.parquet"))
     parts = []
     for col in range(study.n_cols):
         out = d / "dataset" / f"study=tiny/col={col}/part-0.parquet"
-        S.run_column(spec, col, str(d / "spine.parquet"), str(out))
+        JG.run_column(spec, col, str(d / "spine.parquet"), str(out))
         parts.append(str(out))
     agg = d / "tiny.parquet"
-    S.run_aggregate(spec, parts, str(agg))
+    JG.run_aggregate(spec, parts, str(agg))
     return spec, parts, agg
 
 
@@ -66,16 +69,16 @@ def test_corrupt_part_names_the_file_and_overwrites_nothing(tiny_parts, tmp_path
     try:
         bad.write_bytes(good_bytes[: len(good_bytes) // 2])      # truncated
         with pytest.raises(D.DatasetError, match=re.escape(str(bad))):
-            S.run_aggregate(spec, parts, str(agg))
+            JG.run_aggregate(spec, parts, str(agg))
         assert agg.read_bytes() == before
         bad.write_bytes(b"PAR1 this is not parquet PAR1")        # garbage
         with pytest.raises(D.DatasetError, match="not a readable Parquet file"):
-            S.run_aggregate(spec, parts, str(agg))
+            JG.run_aggregate(spec, parts, str(agg))
         assert agg.read_bytes() == before
         assert not [p for p in agg.parent.iterdir() if p.name.endswith(".tmp")]
     finally:
         bad.write_bytes(good_bytes)
-    S.run_aggregate(spec, parts, str(agg))
+    JG.run_aggregate(spec, parts, str(agg))
     assert D.tables_equal(pq.read_table(agg), pa.Table.from_pylist(pq.read_table(agg).to_pylist(),
                                                                   schema=pq.read_schema(agg)))
 
@@ -108,7 +111,7 @@ def test_sigkill_mid_write_leaves_no_partial_parquet(tmp_path):
     target = tmp_path / "part-0.parquet"
     script = textwrap.dedent(f"""
         import time, pyarrow as pa, pyarrow.parquet as pq
-        from passivewalk import dataset as D
+        from passivewalk.study import dataset as D
         real = pq.write_table
         def slow(tbl, fh, **kw):
             fh.write(b"PAR1" + b"x" * 4096); fh.flush()
@@ -143,7 +146,7 @@ def test_job_order_does_not_change_results(tmp_path):
     (tmp_path / "config").mkdir()
     (tmp_path / "config" / "config.yaml").write_text(TEST_CONFIG.read_text())
     cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    last = S.load_studies(cfg)["tiny"].n_cols - 1
+    last = SP.load_studies(cfg)["tiny"].n_cols - 1
     r = _snakemake(tmp_path, f"results/dataset/study=tiny/col={last}/part-0.parquet")
     assert r.returncode == 0, r.stderr[-2000:]
     r = _snakemake(tmp_path, "results/studies/tiny.parquet", "results/studies/paper.parquet")
@@ -164,9 +167,9 @@ def _check(cfg):
     """Validate as the workflow does: schema, then the study checks."""
     from snakemake.utils import validate
     validate(cfg, SCHEMA)
-    studies = S.load_studies(cfg)
-    S.load_basins(cfg, studies)
-    S.reproduce_studies(cfg, studies)
+    studies = SP.load_studies(cfg)
+    SS.load_basins(cfg, studies)
+    SC.reproduce_studies(cfg, studies)
 
 
 values = st.one_of(st.none(), st.booleans(), st.integers(-5, 50),
@@ -206,7 +209,7 @@ def test_random_config_edits_fail_naming_the_key(edits):
             d[path[-1]] = value
     try:
         _check(cfg)
-    except (WorkflowError, ValidationError, S.StudyConfigError) as exc:
+    except (WorkflowError, ValidationError, SC.StudyConfigError) as exc:
         msg = str(exc)
         assert msg.strip()
         named = {str(k) for path, _ in edits for k in path if isinstance(k, str)}
@@ -250,7 +253,7 @@ def test_no_eval_exec_or_pickle_of_inputs():
 
 
 def test_config_is_read_safely(tmp_path):
-    from passivewalk.configio import ConfigFileError, load_config_yaml, merge_config
+    from passivewalk.study.configio import ConfigFileError, load_config_yaml, merge_config
     evil = tmp_path / "evil.yaml"
     evil.write_text("__use_yte__: true\nstudies:\n  x:\n    seed:\n      preset: ?'coleman' + '2001'\n")
     with pytest.raises(ConfigFileError, match="__use_yte__"):

@@ -1,4 +1,4 @@
-"""The HTML report builder (passivewalk.report) on small in-process results.
+"""The HTML report builder (passivewalk.presentation.report) on small in-process results.
 
 The report of a real workflow run (the CI study) is checked in
 tests/test_workflow.py; here the jobs of one gait are run in-process (seconds):
@@ -14,9 +14,14 @@ from pathlib import Path
 
 import pytest
 
-from passivewalk import report as R
-from passivewalk import study as S
-from passivewalk.dataset import config_hash
+from passivewalk.presentation import report as R
+from passivewalk.jobs import decay as JD
+from passivewalk.jobs import figures as JF
+from passivewalk.jobs import gait_figures as JGF
+from passivewalk.jobs import grid as JG
+from passivewalk.study import plan as SP
+from passivewalk.study import specs as SS
+from passivewalk.study.dataset import config_hash
 
 EVIL = "<script>alert('x')</script> & \"co\""
 
@@ -34,9 +39,9 @@ def _config(**seed_set):
 def _run_jobs(d: Path, cfg: dict) -> dict:
     """The jobs of the paper's gait (seed, aggregate, reproduction, gait figures,
     decay, animation) in ``d``; returns the report's manifest."""
-    studies = S.load_studies(cfg)
+    studies = SP.load_studies(cfg)
     spec = studies["paper"].to_dict()
-    gait = S.load_gaits(cfg, studies)["paper"].to_dict()
+    gait = SS.load_gaits(cfg, studies)["paper"].to_dict()
     old = os.getcwd()
     os.chdir(d)
     try:
@@ -44,21 +49,21 @@ def _run_jobs(d: Path, cfg: dict) -> dict:
         part = "results/dataset/study=paper/col=0/part-0.parquet"
         agg = "results/studies/paper.parquet"
         fig = "results/figures/paper_{}.{}"
-        S.run_seed(spec, seed)
-        S.run_column(spec, 0, seed, part)
-        S.run_aggregate(spec, [part], agg)
+        JG.run_seed(spec, seed)
+        JG.run_column(spec, 0, seed, part)
+        JG.run_aggregate(spec, [part], agg)
         items = []
         if cfg["reproduce"]:
-            S.run_reproduction(spec, agg, "results/reproduction/paper.csv")
+            JG.run_reproduction(spec, agg, "results/reproduction/paper.csv")
             items.append({"kind": "reproduction", "name": "paper", "files": [],
                           "table": "results/reproduction/paper.csv", "sources": [agg]})
-        S.run_gait_figure(spec, gait, seed, [fig.format("gait", "png"), fig.format("gait", "svg")])
-        S.run_eigenvalue_figure(spec, seed, [fig.format("eigenvalues", "png"),
+        JGF.run_gait_figure(spec, gait, seed, [fig.format("gait", "png"), fig.format("gait", "svg")])
+        JF.run_eigenvalue_figure(spec, seed, [fig.format("eigenvalues", "png"),
                                              fig.format("eigenvalues", "svg")])
-        S.run_decay(spec, gait, seed, "results/gaits/paper_decay.parquet")
-        S.run_decay_figure("results/gaits/paper_decay.parquet",
+        JD.run_decay(spec, gait, seed, "results/gaits/paper_decay.parquet")
+        JF.run_decay_figure("results/gaits/paper_decay.parquet",
                            [fig.format("decay", "png"), fig.format("decay", "svg")])
-        S.run_animation(spec, gait, seed, fig.format("walker", "gif"))
+        JGF.run_animation(spec, gait, seed, fig.format("walker", "gif"))
     finally:
         os.chdir(old)
     for kind in ("gait", "eigenvalues", "decay"):
@@ -123,7 +128,7 @@ def test_embedded_manifest_and_provenance(paper, monkeypatch):
     assert emb["run"]["config_hash"] == config_hash(manifest["config"])
     seed = emb["files"]["results/work/paper/seed.parquet"]
     assert seed["kind"] == "seed" and seed["study"] == "paper"
-    assert seed["config_hash"] == S.load_studies(manifest["config"])["paper"].config_hash
+    assert seed["config_hash"] == SP.load_studies(manifest["config"])["paper"].config_hash
     assert set(seed["tolerances"]) >= {"rtol", "atol", "newton_tol"}
     assert "git_commit" in seed and "git_dirty" in seed
     # every figure and data file the report used is listed with its sha256

@@ -7,8 +7,13 @@ import numpy as np
 import pytest
 
 from passivewalk import solve_gait
-from passivewalk import study as S
-from passivewalk.dataset import DETERMINISTIC_EXCLUDE, STATE_NAMES
+from passivewalk.study import config as SC
+from passivewalk.study import fanout as SF
+from passivewalk.study import plan as SP
+from passivewalk.study import probes as SPR
+from passivewalk.study import rows as SR
+from passivewalk.study import specs as SS
+from passivewalk.study.dataset import DETERMINISTIC_EXCLUDE, STATE_NAMES
 
 BASE = {
     # Physical branches: a mid-swing scuff ends a branch (the W = 0.24 row below).
@@ -42,7 +47,7 @@ def _cfg(**edits):
 
 @pytest.fixture(scope="module")
 def studies():
-    return S.load_studies(BASE)
+    return SP.load_studies(BASE)
 
 
 @pytest.fixture(scope="module")
@@ -52,12 +57,12 @@ def tiny(studies):
 
 @pytest.fixture(scope="module")
 def seed_rec(tiny):
-    return S.solve_seed(tiny)
+    return SF.solve_seed(tiny)
 
 
 @pytest.fixture(scope="module")
 def spine(tiny, seed_rec):
-    return S.solve_spine(tiny, seed_rec, threads=2)
+    return SF.solve_spine(tiny, seed_rec, threads=2)
 
 
 def _strip(recs):
@@ -77,17 +82,17 @@ def test_config_roundtrip(studies, tiny):
     assert not studies["paper"].has_grid and studies["paper"].n_cols == 1
     assert tiny.n_cols == 3 and tiny.n_rows == 3
     assert tiny.axes[1].values() == pytest.approx((0.24, 0.33, 0.42), abs=1e-15)
-    assert S.Study.from_dict(tiny.to_dict()) == tiny
-    assert S.reproduce_studies(BASE, studies) == ["paper"]
+    assert SC.Study.from_dict(tiny.to_dict()) == tiny
+    assert SC.reproduce_studies(BASE, studies) == ["paper"]
     # The free-text description changes neither the hash nor the job spec.
-    described = S.load_studies(_cfg(studies__tiny__description="words"))["tiny"]
+    described = SP.load_studies(_cfg(studies__tiny__description="words"))["tiny"]
     assert described.config_hash == tiny.config_hash
     assert described.to_dict() == tiny.to_dict()
-    finer = S.load_studies(_cfg(studies__tiny__grid__1__count=4))["tiny"]
+    finer = SP.load_studies(_cfg(studies__tiny__grid__1__count=4))["tiny"]
     assert finer.config_hash != tiny.config_hash
-    tighter = S.load_studies({**BASE, "solver": {"newton_tol": 1e-11}})["tiny"]
+    tighter = SP.load_studies({**BASE, "solver": {"newton_tol": 1e-11}})["tiny"]
     assert tighter.solver.newton_tol == 1e-11 and tighter.config_hash != tiny.config_hash
-    own = S.load_studies(_cfg(studies__tiny__solver={"rtol": 1e-11}))
+    own = SP.load_studies(_cfg(studies__tiny__solver={"rtol": 1e-11}))
     assert own["tiny"].solver.rtol == 1e-11 and own["paper"].solver.rtol == 1e-12
 
 
@@ -112,34 +117,34 @@ def test_config_roundtrip(studies, tiny):
     ({"basins__b__n_steps": 0}, "basins.b.n_steps: must be an integer >= 1"),
 ])
 def test_bad_config_names_the_problem(edits, message):
-    with pytest.raises(S.StudyConfigError) as err:
-        S.load_studies(_cfg(**edits))
+    with pytest.raises(SC.StudyConfigError) as err:
+        SP.load_studies(_cfg(**edits))
     assert message in str(err.value)
     assert any(w in str(err.value) for w in ("tiny", "reproduce", "basins.b"))
 
 
 def test_split_goes_outwards():
-    assert S._split([0.1, 0.2, 0.3, 0.4], 0.25) == ([2, 3], [1, 0])
-    assert S._split([0.1, 0.2, 0.3], 0.2) == ([1, 2], [0])
-    assert S._split([0.1, 0.2], 0.5) == ([], [1, 0])
+    assert SF.split_branches([0.1, 0.2, 0.3, 0.4], 0.25) == ([2, 3], [1, 0])
+    assert SF.split_branches([0.1, 0.2, 0.3], 0.2) == ([1, 2], [0])
+    assert SF.split_branches([0.1, 0.2], 0.5) == ([], [1, 0])
 
 
 # --- computation -------------------------------------------------------------------
 
 def test_seed_is_the_preset_gait(studies):
-    rec = S.solve_seed(studies["paper"])
+    rec = SF.solve_seed(studies["paper"])
     assert rec["status"] == "ok" and rec["stable"]
     assert rec["col"] is None and rec["row"] is None
     ref = solve_gait("coleman2001").fixed_point
     assert rec["max_abs_eigenvalue"] == pytest.approx(ref.max_abs_eigenvalue, abs=1e-12)
-    rows = S.reproduction_rows(studies["paper"], rec)
+    rows = SR.reproduction_rows(studies["paper"], rec)
     assert [r["quantity"] for r in rows][-2:] == ["period", "max_abs_eigenvalue"]
     assert all(r["ok"] for r in rows), rows
 
 
 def test_changed_seed_matches_solve_gait():
-    st = S.load_studies(_cfg(studies__tiny__seed__set={"alpha": 0.072}))["tiny"]
-    rec = S.solve_seed(st)
+    st = SP.load_studies(_cfg(studies__tiny__seed__set={"alpha": 0.072}))["tiny"]
+    rec = SF.solve_seed(st)
     ref = solve_gait("coleman2001", {"alpha": 0.072}).fixed_point
     assert rec["status"] == "ok" and rec["alpha"] == 0.072
     assert rec["continuation_steps"] >= 1
@@ -155,14 +160,14 @@ def test_spine_rows(tiny, spine):
 
 
 def test_threads_do_not_change_results(tiny, seed_rec, spine):
-    assert _strip(S.solve_spine(tiny, seed_rec, threads=1)) == _strip(spine)
-    one = S.solve_column(tiny, 2, spine[2], threads=1)
-    two = S.solve_column(tiny, 2, spine[2], threads=2)
+    assert _strip(SF.solve_spine(tiny, seed_rec, threads=1)) == _strip(spine)
+    one = SF.solve_column(tiny, 2, spine[2], threads=1)
+    two = SF.solve_column(tiny, 2, spine[2], threads=2)
     assert all(_same(a, b) for a, b in zip(_strip(one), _strip(two)))
 
 
 def test_column_rows_and_lost_branch(tiny, spine):
-    rows = S.solve_column(tiny, 1, spine[1], threads=2)
+    rows = SF.solve_column(tiny, 1, spine[1], threads=2)
     assert [r["row"] for r in rows] == [0, 1, 2]
     lost, mid, top = rows
     # W = 0.24 lies past a mid-swing scuff near W ~ 0.26: a row with the reason, no gait.
@@ -185,12 +190,12 @@ def test_column_rows_and_lost_branch(tiny, spine):
 
 def test_failed_spine_point_gives_not_reached_column(tiny, spine):
     bad = dict(spine[0], status="not_reached", reason="fold at alpha=0.01")
-    rows = S.solve_column(tiny, 0, bad)
+    rows = SF.solve_column(tiny, 0, bad)
     assert [r["status"] for r in rows] == ["not_reached"] * 3
     assert all("no spine gait at col=0" in r["reason"] and "fold at alpha=0.01" in r["reason"]
                for r in rows)
-    failed_seed = dict(S.solve_seed(tiny), status="fell", reason="walker fell")
-    sp = S.solve_spine(tiny, failed_seed)
+    failed_seed = dict(SF.solve_seed(tiny), status="fell", reason="walker fell")
+    sp = SF.solve_spine(tiny, failed_seed)
     assert [r["status"] for r in sp] == ["not_reached"] * 3
     assert all("no seed gait: fell: walker fell" in r["reason"] for r in sp)
 
@@ -198,9 +203,9 @@ def test_failed_spine_point_gives_not_reached_column(tiny, spine):
 def test_invalid_parameters_end_the_branch(tiny, seed_rec):
     """R1 must be < 1: the branch reaches 0.2, meets an invalid point, stops."""
     base = tiny.seed_values()
-    targets = [S.Target(0, j, dict(base, R1=v), f"R1={v}") for j, v in
+    targets = [SC.Target(0, j, dict(base, R1=v), f"R1={v}") for j, v in
                enumerate([0.125, 1.2, 0.13])]
-    recs = S.follow_branch(tiny, S._params_of(seed_rec), S._state_of(seed_rec), "seed",
+    recs = SF.follow_branch(tiny, SR.params_of(seed_rec), SR.state_of(seed_rec), "seed",
                            targets)
     assert [r["status"] for r in recs] == ["ok", "invalid_parameters", "not_reached"]
     assert "R1" in recs[1]["reason"]
@@ -210,35 +215,35 @@ def test_invalid_parameters_end_the_branch(tiny, seed_rec):
 
 def test_aggregate_checks_completeness(tiny):
     rows = [(i, [{"row": j, "status": "ok"} for j in range(3)]) for i in (2, 0, 1)]
-    recs = S.aggregate_records(tiny, rows)
+    recs = SF.aggregate_records(tiny, rows)
     assert [(r["col"], r["row"]) for r in recs] == [(i, j) for i in range(3) for j in range(3)]
     assert all(r["study"] == "tiny" for r in recs)
     with pytest.raises(ValueError, match="incomplete"):
-        S.aggregate_records(tiny, rows[:2])
+        SF.aggregate_records(tiny, rows[:2])
     with pytest.raises(ValueError, match="incomplete"):
-        S.aggregate_records(tiny, rows + rows[:1])
+        SF.aggregate_records(tiny, rows + rows[:1])
 
 
 def test_column_of_gridless_study_is_the_seed(studies):
     paper = studies["paper"]
-    seed = S.solve_seed(paper)
-    [row] = S.solve_column(paper, 0, seed)
+    seed = SF.solve_seed(paper)
+    [row] = SF.solve_column(paper, 0, seed)
     assert row["col"] == 0 and row["row"] == 0
     assert row["max_abs_eigenvalue"] == seed["max_abs_eigenvalue"]
     with pytest.raises(ValueError):
-        S.solve_column(paper, 1, seed)
+        SF.solve_column(paper, 1, seed)
 
 
 def test_basin_slice_of_the_seed(studies):
-    spec = S.load_basins(BASE, studies)["b"]
-    assert S.BasinSpec.from_dict(spec.to_dict()) == spec
-    seed = S.solve_seed(studies["paper"])
-    table, settings = S.solve_basin(spec, studies["paper"], seed)
+    spec = SS.load_basins(BASE, studies)["b"]
+    assert SS.BasinSpec.from_dict(spec.to_dict()) == spec
+    seed = SF.solve_seed(studies["paper"])
+    table, settings = SPR.solve_basin(spec, studies["paper"], seed)
     assert len(table) == 9 and settings["n_steps"] == 40
     centre = table[(table.i_a == 1) & (table.i_b == 1)]
     assert list(centre.outcome) == ["converged"]
     failed = dict(seed, status="fell", reason="walker fell")
-    table, _ = S.solve_basin(spec, studies["paper"], failed)
+    table, _ = SPR.solve_basin(spec, studies["paper"], failed)
     assert set(table.outcome) == {"invalid"} and set(table.status) == {"no_gait"}
     assert table.reason.str.contains("no seed gait: fell").all()
 
@@ -246,10 +251,10 @@ def test_basin_slice_of_the_seed(studies):
 def test_default_solver_follows_past_a_scuff():
     cfg = _cfg()
     del cfg["solver"]                      # default: allow_scuff = True
-    st = S.load_studies(cfg)["tiny"]
+    st = SP.load_studies(cfg)["tiny"]
     assert st.solver.allow_scuff is True
-    seed = S.solve_seed(st)
-    spine = S.solve_spine(st, seed)
-    rows = S.solve_column(st, 1, spine[1])
+    seed = SF.solve_seed(st)
+    spine = SF.solve_spine(st, seed)
+    rows = SF.solve_column(st, 1, spine[1])
     lost = rows[0]
     assert lost["status"] == "ok" and lost["min_clearance"] < 0 and not lost["stable"]

@@ -35,8 +35,10 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from passivewalk import dataset as D
-from passivewalk import study as S
+from passivewalk.study import dataset as D
+from passivewalk.study import config as SC
+from passivewalk.study import plan as SP
+from passivewalk.study import specs as SS
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
@@ -61,23 +63,23 @@ def _workdir(tmp_path_factory, name: str, config: Path | dict = TEST_CONFIG) -> 
     return d
 
 
-def _studies() -> dict[str, S.Study]:
-    return S.load_studies(yaml.safe_load(TEST_CONFIG.read_text()))
+def _studies() -> dict[str, SC.Study]:
+    return SP.load_studies(yaml.safe_load(TEST_CONFIG.read_text()))
 
 
-def _basins() -> dict[str, S.BasinSpec]:
+def _basins() -> dict[str, SS.BasinSpec]:
     cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    return S.load_basins(cfg, S.load_studies(cfg))
+    return SS.load_basins(cfg, SP.load_studies(cfg))
 
 
-def _rays() -> dict[str, S.RaySpec]:
+def _rays() -> dict[str, SS.RaySpec]:
     cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    return S.load_rays(cfg, S.load_studies(cfg))
+    return SS.load_rays(cfg, SP.load_studies(cfg))
 
 
-def _gaits() -> dict[str, S.GaitFigures]:
+def _gaits() -> dict[str, SS.GaitFigures]:
     cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    return S.load_gaits(cfg, S.load_studies(cfg))
+    return SS.load_gaits(cfg, SP.load_studies(cfg))
 
 
 def _figures(workdir: Path) -> list[Path]:
@@ -267,10 +269,10 @@ def test_figures_and_animation(run_a):
 
 
 def check_report(path: Path) -> str:
-    """The report's checks (passivewalk.report.check_report), and independently:
+    """The report's checks (passivewalk.presentation.report.check_report), and independently:
     every <img src> an embedded PNG or GIF, every relative <a href> an existing file."""
     import base64
-    from passivewalk import report as R
+    from passivewalk.presentation import report as R
     assert R.check_report(path) == []
     text = path.read_text(encoding="utf-8")
     HTMLParser().feed(text)                                   # parses
@@ -285,7 +287,7 @@ def check_report(path: Path) -> str:
 
 
 def test_report(run_a, tmp_path, monkeypatch):
-    from passivewalk import report as R
+    from passivewalk.presentation import report as R
     report = run_a / "results" / "report.html"
     text = check_report(report)
     # every figure, the tables, their captions, the numbers and the provenance
@@ -489,7 +491,7 @@ def test_dry_run_of_the_default_config(tmp_path_factory):
     r = snakemake(d, "--dry-run", "--cores", "2")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    studies = S.load_studies(cfg)
+    studies = SP.load_studies(cfg)
     n_cols = sum(s.n_cols for s in studies.values())
     assert re.search(rf"column\s+{n_cols}\b", r.stdout), r.stdout[-2000:]
     assert not (d / "results").exists()

@@ -8,14 +8,23 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import warnings
 
 import numpy as np
 
-from passivewalk.model.parameters import PARAM_NAMES, ParameterError, ParameterWarning, get_preset, parse_assignment
+from passivewalk import __version__
+from passivewalk.analyses.gait import gait_to_dict, solve_gait
+from passivewalk.model.names import STATE_NAMES
+from passivewalk.model.parameters import (PARAM_NAMES, ParameterError, ParameterWarning, get_preset,
+                                          parse_assignment)
+from passivewalk.presentation.cli_format import reproduction_table
+from passivewalk.solvers.stepmap import Options, Walker
 
-STATE_NAMES = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st", "dtheta_sw")
+# Imported inside the commands that need them, to keep `passivewalk --help` and the
+# numeric commands quick: matplotlib (figures, animation), pandas (basin slices)
+# and the benchmark's scipy baseline.
 
 
 class UsageError(Exception):
@@ -50,7 +59,6 @@ def _parse_state(text: str) -> np.ndarray:
 
 
 def _options(args):
-    from passivewalk.solvers.stepmap import Options
     try:
         return Options(rtol=args.rtol, atol=args.atol)
     except ValueError as exc:
@@ -67,7 +75,6 @@ def _add_model_args(p, state=False):
 
 
 def cmd_fixed_point(args) -> int:
-    from passivewalk.analyses.gait import gait_to_dict, solve_gait
     sol = solve_gait(args.preset, _changes(args.set), options=_options(args),
                      jacobian=args.jacobian, fd_step=args.fd_step,
                      progress=(lambda s: print(f"continuation s={s:.3f}", file=sys.stderr))
@@ -91,7 +98,6 @@ def cmd_fixed_point(args) -> int:
 
 
 def cmd_step(args) -> int:
-    from passivewalk.solvers.stepmap import Walker
     pre = get_preset(args.preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
@@ -119,7 +125,6 @@ def cmd_step(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from passivewalk.analyses.reproduce import reproduction_table
     rows, text = reproduction_table(args.preset)
     if args.json:
         print(json.dumps(rows))
@@ -129,7 +134,7 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from passivewalk.bench import run_bench
+    from passivewalk.jobs.bench import run_bench
     if args.repeats < 3:
         raise UsageError(f"--repeats must be >= 3, got {args.repeats}")
     d = run_bench(repeats=args.repeats, progress=not args.json, lambdify=args.lambdify)
@@ -141,7 +146,6 @@ def cmd_bench(args) -> int:
 def _gait_params_state(args):
     """Parameters and a starting state for plot-gait / basin-slice: the gait solved at
     the preset with --set changes, or (plot-gait --state) the given state as is."""
-    from passivewalk.analyses.gait import solve_gait
     pre = get_preset(args.preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
@@ -230,7 +234,6 @@ def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="passivewalk",
                  description="Stability of passive-dynamic walkers: the 3D walker of "
                              "Coleman, Garcia, Mombaur & Ruina (2001).")
-    from passivewalk import __version__
     ap.add_argument("--version", action="version", version=f"passivewalk {__version__}")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -294,10 +297,45 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+_NEGATIVE = re.compile(r"-\.?\d")
+
+
+def _value_options(parser: argparse.ArgumentParser) -> set[str]:
+    """Every option string (of ``parser`` and its subcommands) that takes one value."""
+    out = set()
+    for a in parser._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            for sub in a.choices.values():
+                out |= _value_options(sub)
+        elif a.option_strings and a.nargs is None and not isinstance(
+                a, (argparse._StoreConstAction, argparse._CountAction)):
+            out.update(a.option_strings)
+    return out
+
+
+def join_negative_values(argv: list[str], options: set[str]) -> list[str]:
+    """``--range-a -0.015,0.015`` -> ``--range-a=-0.015,0.015``: argparse takes a value
+    that starts with '-' for an option unless it is a plain negative number, so a
+    value-taking option followed by a token starting with '-' and a digit (or
+    '-.' and a digit) gets that token as its value, the way users type ranges."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok in options and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(tok)
+            i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = ap.parse_args(argv)
+        args = ap.parse_args(join_negative_values(argv, _value_options(ap)))
         return args.func(args)
     except (UsageError, ParameterError) as exc:
         print(f"passivewalk: error: {exc}", file=sys.stderr)

@@ -1,111 +1,110 @@
-# Basins of attraction of studies' seed gaits (passivewalk.analyses.basin): slices, radii
+# Basins of attraction of studies' seed gaits (passivewalk.jobs.basin): slices, radii
 # along random rays (one job per batch), their summary, and their figures.
 
 
 rule basin_slice:
     input:
-        warm=WARM,
+        warm=P.WARM,
         seed=basin_seed,
     output:
-        "results/basins/{basin}.parquet",
+        P.BASIN,
     params:
         spec=basin_spec,
         study=basin_study_spec,
+        code=code("basin_slice"),
     log:
-        "logs/basins/{basin}.log",
+        P.log("basin_slice"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/basin_slice.py"
+        JOB_SCRIPT
 
 
 rule ray_batch:
     input:
-        warm=WARM,
+        warm=P.WARM,
         seed=ray_seed,
     output:
-        "results/basins/rays/{rays}/batch={batch}/part-0.parquet",
+        P.RAY_PART,
     params:
         spec=ray_spec,
         study=ray_study_spec,
         batch=ray_batch_index,
+        code=code("ray_batch"),
     log:
-        "logs/basins/rays/{rays}/batch={batch}.log",
+        P.log("ray_batch"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/ray_batch.py"
+        JOB_SCRIPT
 
 
 rule ray_aggregate:
     input:
         ray_parts,
     output:
-        "results/basins/rays/{rays}.parquet",
+        P.RAYS,
     params:
         spec=ray_spec,
         study=ray_study_spec,
+        code=code("ray_aggregate"),
     log:
-        "logs/basins/rays/{rays}/aggregate.log",
+        P.log("ray_aggregate"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/ray_aggregate.py"
+        JOB_SCRIPT
 
 
 rule basin_summary:
     input:
-        slices=expand("results/basins/{basin}.parquet", basin=BASINS),
-        rays=expand("results/basins/rays/{rays}.parquet", rays=RAYS),
+        slices=[P.BASIN.format(basin=b) for b in BASINS],
+        rays=[P.RAYS.format(rays=r) for r in RAYS],
     output:
-        "results/basins/summary.parquet",
+        P.BASIN_SUMMARY,
+    params:
+        code=code("basin_summary"),
     log:
-        "logs/basins/summary.log",
+        P.log("basin_summary"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/basin_summary.py"
+        JOB_SCRIPT
 
 
 rule basin_figure:
     input:
-        "results/basins/{basin}.parquet",
+        P.BASIN,
     output:
-        report(
-            "results/figures/{basin}_basin.png",
-            caption="../report/basin_slice.rst",
-            category="Basins of attraction",
-            labels={"figure": "basin slice", "name": "{basin}"},
-        ),
-        "results/figures/{basin}_basin.svg",
+        figure_outputs("{basin}", "basin", "../report/basin_slice.rst", "Basins of attraction",
+                       {"figure": "basin slice", "name": "{basin}"}),
+    params:
+        code=code("basin_figure"),
     log:
-        "logs/basins/{basin}_figure.log",
+        P.log("basin_figure"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/basin_figure.py"
+        JOB_SCRIPT
 
 
 rule ray_figure:
     input:
-        "results/basins/rays/{rays}.parquet",
+        P.RAYS,
     output:
-        report(
-            "results/figures/{rays}_rays.png",
-            caption="../report/rays.rst",
-            category="Basins of attraction",
-            labels={"figure": "basin radii", "name": "{rays}"},
-        ),
-        "results/figures/{rays}_rays.svg",
+        figure_outputs("{rays}", "rays", "../report/rays.rst", "Basins of attraction",
+                       {"figure": "basin radii", "name": "{rays}"}),
+    params:
+        code=code("ray_figure"),
     log:
-        "logs/basins/rays/{rays}/figure.log",
+        P.log("ray_figure"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/ray_figure.py"
+        JOB_SCRIPT

@@ -1,29 +1,31 @@
-# Shared definitions: the parsed studies and the input functions of the rules.
+# Shared definitions: the plan (the config parsed once), the output layout
+# (passivewalk.study.paths), each rule's code fingerprint, and the input
+# functions of the rules.
 
 import os
 
 from snakemake.exceptions import WorkflowError
 
-from passivewalk import configio as pw_configio
-from passivewalk import report as pw_report
-from passivewalk import study as pw_study
+from passivewalk.jobs.registry import code_of
+from passivewalk.presentation.manifest import manifest_files, report_manifest
+from passivewalk.study import configio as pw_configio
+from passivewalk.study import paths as P
+from passivewalk.study._validate import StudyConfigError
+from passivewalk.study.plan import load_plan
 
 try:
-    STUDIES = pw_study.load_studies(config)
-    REPRODUCE = pw_study.reproduce_studies(config, STUDIES)
-    BASINS = pw_study.load_basins(config, STUDIES)
-    RAYS = pw_study.load_rays(config, STUDIES)
-    GAITS = pw_study.load_gaits(config, STUDIES)
-except pw_study.StudyConfigError as exc:
+    PLAN = load_plan(config)
+except StudyConfigError as exc:
     raise WorkflowError(f"invalid config: {exc}") from None
 
-FIGURES = bool(config.get("figures", True))
+STUDIES, BASINS, RAYS, GAITS = PLAN.studies, PLAN.basins, PLAN.rays, PLAN.gaits
+JOB_SCRIPT = "../scripts/job.py"
 
-# Version + hash of the solver's sources: a change reruns the cache-warming
-# rule, and with it every job that depends on it.
-CODE_FINGERPRINT = pw_study.code_fingerprint()
 
-WARM = "results/warm-cache.json"
+def code(rule):
+    """The fingerprint of the code the rule's job imports (passivewalk._fingerprint):
+    a `params:` value, so that Snakemake reruns the rule when that code changes."""
+    return code_of(rule)
 
 
 wildcard_constraints:
@@ -45,8 +47,7 @@ def column_source(wildcards):
     s = STUDIES[wildcards.study]
     if int(wildcards.col) >= s.n_cols:
         raise WorkflowError(f"study {s.name}: col {wildcards.col} out of range 0..{s.n_cols - 1}")
-    kind = "spine" if s.has_grid else "seed"
-    return f"results/work/{wildcards.study}/{kind}.parquet"
+    return (P.SPINE if s.has_grid else P.SEED).format(study=wildcards.study)
 
 
 def basin_spec(wildcards):
@@ -58,16 +59,12 @@ def basin_study_spec(wildcards):
 
 
 def basin_seed(wildcards):
-    return f"results/work/{BASINS[wildcards.basin].study}/seed.parquet"
+    return P.SEED.format(study=BASINS[wildcards.basin].study)
 
 
 def study_parts(wildcards):
     s = STUDIES[wildcards.study]
-    return expand(
-        "results/dataset/study={study}/col={col}/part-0.parquet",
-        study=s.name,
-        col=range(s.n_cols),
-    )
+    return [P.PART.format(study=s.name, col=c) for c in range(s.n_cols)]
 
 
 def ray_spec(wildcards):
@@ -79,7 +76,7 @@ def ray_study_spec(wildcards):
 
 
 def ray_seed(wildcards):
-    return f"results/work/{RAYS[wildcards.rays].study}/seed.parquet"
+    return P.SEED.format(study=RAYS[wildcards.rays].study)
 
 
 def ray_batch_index(wildcards):
@@ -91,11 +88,8 @@ def ray_batch_index(wildcards):
 
 
 def ray_parts(wildcards):
-    return expand(
-        "results/basins/rays/{rays}/batch={batch}/part-0.parquet",
-        rays=wildcards.rays,
-        batch=range(RAYS[wildcards.rays].n_batches),
-    )
+    return [P.RAY_PART.format(rays=wildcards.rays, batch=b)
+            for b in range(RAYS[wildcards.rays].n_batches)]
 
 
 def gait_spec(wildcards):
@@ -104,85 +98,22 @@ def gait_spec(wildcards):
     return GAITS[wildcards.study].to_dict()
 
 
-GRID_STUDIES = [n for n, s in STUDIES.items() if s.has_grid]
+def figure_outputs(name, kind, caption, category, labels):
+    """The PNG (in Snakemake's report) and SVG of a figure."""
+    return [report(P.figure(name, kind), caption=caption, category=category, labels=labels),
+            P.figure(name, kind, "svg")]
 
 
-def figure(name, kind, fmt="png"):
-    return f"results/figures/{name}_{kind}.{fmt}"
-
-
-def report_manifest():
-    """What results/report.html shows, in order, and where each item comes from
-    (passivewalk.report.build_report): paths relative to the working directory."""
-    items = [
-        {"kind": "reproduction", "name": s, "table": f"results/reproduction/{s}.csv",
-         "files": [], "sources": [f"results/studies/{s}.parquet"]}
-        for s in REPRODUCE
-    ]
-    items += [
-        {"kind": "stability_map", "name": s, "image": figure(s, "stability"),
-         "files": [figure(s, "stability", "svg")], "sources": [f"results/studies/{s}.parquet"]}
-        for s in GRID_STUDIES
-    ]
-    for g in GAITS:
-        seed = f"results/work/{g}/seed.parquet"
-        for kind in ("gait", "eigenvalues", "decay"):
-            items.append({"kind": kind, "name": g, "image": figure(g, kind),
-                          "files": [figure(g, kind, "svg")],
-                          "sources": [f"results/gaits/{g}_decay.parquet" if kind == "decay"
-                                      else seed]})
-        items.append({"kind": "animation", "name": g, "image": figure(g, "walker", "gif"),
-                      "files": [], "sources": [seed]})
-    summary = "results/basins/summary.parquet"
-    if BASINS or RAYS:
-        items.append({"kind": "basin_summary", "name": "summary", "table": summary,
-                      "files": [], "sources": []})
-    items += [
-        {"kind": "basin_slice", "name": b, "image": figure(b, "basin"),
-         "files": [figure(b, "basin", "svg")],
-         "sources": [f"results/basins/{b}.parquet", summary]}
-        for b in BASINS
-    ]
-    items += [
-        {"kind": "rays", "name": r, "image": figure(r, "rays"), "files": [figure(r, "rays", "svg")],
-         "sources": [f"results/basins/rays/{r}.parquet", summary]}
-        for r in RAYS
-    ]
+def _command():
     snakefile = os.path.relpath(workflow.main_snakefile)
     command = "snakemake --cores 2"
     if snakefile != "Snakefile":
         command = f"snakemake --snakefile {os.path.abspath(snakefile)} --cores 2"
     if CONFIG_FILE != pw_configio.DEFAULT_CONFIG:
         command += f" --config configfile={CONFIG_FILE}"
-    return {
-        "command": command,
-        "config_file": pw_report.config_source(config, CONFIG_FILE),
-        "config": config,
-        "items": items,
-    }
+    return command
 
 
-REPORT_MANIFEST = report_manifest()
+REPORT_MANIFEST = report_manifest(PLAN, config, CONFIG_FILE, _command())
 # Every file the report shows or cites (its inputs), once each, in order.
-REPORT_INPUTS = list(
-    dict.fromkeys(
-        p
-        for it in REPORT_MANIFEST["items"]
-        for p in [it.get("image"), it.get("table"), *it["files"], *it["sources"]]
-        if p
-    )
-)
-
-
-def all_outputs():
-    out = expand("results/studies/{study}.parquet", study=STUDIES)
-    out += expand("results/reproduction/{study}.csv", study=REPRODUCE)
-    out += expand("results/basins/{basin}.parquet", basin=BASINS)
-    out += expand("results/basins/rays/{rays}.parquet", rays=RAYS)
-    if BASINS or RAYS:
-        out.append("results/basins/summary.parquet")
-    out += expand("results/gaits/{study}_decay.parquet", study=GAITS)
-    if FIGURES:
-        out += REPORT_INPUTS
-        out.append("results/report.html")
-    return out
+REPORT_INPUTS = manifest_files(REPORT_MANIFEST)

@@ -4,95 +4,85 @@
 
 rule gait_figure:
     input:
-        warm=WARM,
-        seed="results/work/{study}/seed.parquet",
+        warm=P.WARM,
+        seed=P.SEED,
     output:
-        report(
-            "results/figures/{study}_gait.png",
-            caption="../report/gait.rst",
-            category="Gait",
-            labels={"figure": "Fig. 2", "study": "{study}"},
-        ),
-        "results/figures/{study}_gait.svg",
+        figure_outputs("{study}", "gait", "../report/gait.rst", "Gait",
+                       {"figure": "Fig. 2", "study": "{study}"}),
     params:
         spec=study_spec,
         gait=gait_spec,
+        code=code("gait_figure"),
     log:
-        "logs/{study}/gait_figure.log",
+        P.log("gait_figure"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/gait_figure.py"
+        JOB_SCRIPT
 
 
 rule eigenvalue_figure:
     input:
-        seed="results/work/{study}/seed.parquet",
+        seed=P.SEED,
     output:
-        report(
-            "results/figures/{study}_eigenvalues.png",
-            caption="../report/eigenvalues.rst",
-            category="Gait",
-            labels={"figure": "eigenvalues", "study": "{study}"},
-        ),
-        "results/figures/{study}_eigenvalues.svg",
+        figure_outputs("{study}", "eigenvalues", "../report/eigenvalues.rst", "Gait",
+                       {"figure": "eigenvalues", "study": "{study}"}),
     params:
         spec=study_spec,
+        code=code("eigenvalue_figure"),
     log:
-        "logs/{study}/eigenvalue_figure.log",
+        P.log("eigenvalue_figure"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/eigenvalue_figure.py"
+        JOB_SCRIPT
 
 
 rule decay:
     input:
-        warm=WARM,
-        seed="results/work/{study}/seed.parquet",
+        warm=P.WARM,
+        seed=P.SEED,
     output:
-        "results/gaits/{study}_decay.parquet",
+        P.DECAY,
     params:
         spec=study_spec,
         gait=gait_spec,
+        code=code("decay"),
     log:
-        "logs/{study}/decay.log",
+        P.log("decay"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/decay.py"
+        JOB_SCRIPT
 
 
 rule decay_figure:
     input:
-        "results/gaits/{study}_decay.parquet",
+        P.DECAY,
     output:
-        report(
-            "results/figures/{study}_decay.png",
-            caption="../report/decay.rst",
-            category="Gait",
-            labels={"figure": "decay of perturbations", "study": "{study}"},
-        ),
-        "results/figures/{study}_decay.svg",
+        figure_outputs("{study}", "decay", "../report/decay.rst", "Gait",
+                       {"figure": "decay of perturbations", "study": "{study}"}),
+    params:
+        code=code("decay_figure"),
     log:
-        "logs/{study}/decay_figure.log",
+        P.log("decay_figure"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/decay_figure.py"
+        JOB_SCRIPT
 
 
 rule animation:
     input:
-        warm=WARM,
-        seed="results/work/{study}/seed.parquet",
+        warm=P.WARM,
+        seed=P.SEED,
     output:
         report(
-            "results/figures/{study}_walker.gif",
+            P.figure("{study}", "walker", "gif"),
             caption="../report/animation.rst",
             category="Gait",
             labels={"figure": "animation", "study": "{study}"},
@@ -100,10 +90,11 @@ rule animation:
     params:
         spec=study_spec,
         gait=gait_spec,
+        code=code("animation"),
     log:
-        "logs/{study}/animation.log",
+        P.log("animation"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/animation.py"
+        JOB_SCRIPT

@@ -1,6 +1,6 @@
 # Products of the aggregated studies (a stability map per grid study, the
 # comparison of the reproduced gait with the published one) and the report:
-# results/report.html (passivewalk.report), and the captions of
+# results/report.html (passivewalk.presentation.report), and the captions of
 # `snakemake --report` (workflow/report/*.rst).
 
 
@@ -23,58 +23,56 @@ localrules:
 
 rule stability_map:
     input:
-        "results/studies/{study}.parquet",
+        P.STUDY,
     output:
-        report(
-            "results/figures/{study}_stability.png",
-            caption="../report/stability_map.rst",
-            category="Stability maps",
-            labels={"figure": "stability map", "study": "{study}"},
-        ),
-        "results/figures/{study}_stability.svg",
+        figure_outputs("{study}", "stability", "../report/stability_map.rst", "Stability maps",
+                       {"figure": "stability map", "study": "{study}"}),
     params:
         spec=study_spec,
+        code=code("stability_map"),
     log:
-        "logs/{study}/stability_map.log",
+        P.log("stability_map"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/stability_map.py"
+        JOB_SCRIPT
 
 
 rule reproduction:
     input:
-        "results/studies/{study}.parquet",
+        P.STUDY,
     output:
         report(
-            "results/reproduction/{study}.csv",
+            P.REPRODUCTION,
             caption="../report/reproduction.rst",
             category="Reproduction",
             labels={"table": "paper vs ours", "study": "{study}"},
         ),
     params:
         spec=study_spec,
+        code=code("reproduction"),
     log:
-        "logs/{study}/reproduction.log",
+        P.log("reproduction"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/reproduction.py"
+        JOB_SCRIPT
 
 
 rule report:
     input:
         REPORT_INPUTS,
     output:
-        "results/report.html",
+        P.REPORT,
     params:
         manifest=REPORT_MANIFEST,
+        code=code("report"),
     log:
-        "logs/report.log",
+        P.log("report"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/report.py"
+        JOB_SCRIPT

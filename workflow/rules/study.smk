@@ -1,82 +1,88 @@
 # The fan-out: warm cache -> seed -> spine -> one job per grid column -> aggregate.
+# Every rule runs its job (passivewalk.jobs.registry) through JOB_SCRIPT; `code`
+# is the fingerprint of the code the job imports (a change reruns the rule).
 
 
 rule warm_cache:
     output:
-        WARM,
+        P.WARM,
     params:
-        code=CODE_FINGERPRINT,
+        code=code("warm_cache"),
     log:
-        "logs/warm_cache.log",
+        P.log("warm_cache"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/warm_cache.py"
+        JOB_SCRIPT
 
 
 rule seed:
     input:
-        warm=WARM,
+        warm=P.WARM,
     output:
-        "results/work/{study}/seed.parquet",
+        P.SEED,
     params:
         spec=study_spec,
+        code=code("seed"),
     log:
-        "logs/{study}/seed.log",
+        P.log("seed"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/seed.py"
+        JOB_SCRIPT
 
 
 rule spine:
     input:
-        warm=WARM,
-        seed="results/work/{study}/seed.parquet",
+        warm=P.WARM,
+        seed=P.SEED,
     output:
-        "results/work/{study}/spine.parquet",
+        P.SPINE,
     params:
         spec=study_spec,
+        code=code("spine"),
     log:
-        "logs/{study}/spine.log",
+        P.log("spine"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/spine.py"
+        JOB_SCRIPT
 
 
 rule column:
     input:
-        warm=WARM,
+        warm=P.WARM,
         source=column_source,
     output:
-        "results/dataset/study={study}/col={col}/part-0.parquet",
+        P.PART,
     params:
         spec=study_spec,
         col=lambda wildcards: int(wildcards.col),
+        code=code("column"),
     log:
-        "logs/{study}/col={col}.log",
+        P.log("column"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/column.py"
+        JOB_SCRIPT
 
 
 rule aggregate:
     input:
         study_parts,
     output:
-        "results/studies/{study}.parquet",
+        P.STUDY,
     params:
         spec=study_spec,
+        code=code("aggregate"),
     log:
-        "logs/{study}/aggregate.log",
+        P.log("aggregate"),
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
     script:
-        "../scripts/aggregate.py"
+        JOB_SCRIPT

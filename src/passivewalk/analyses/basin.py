@@ -40,6 +40,7 @@ import numpy as np
 import pandas as pd
 
 from passivewalk.model.dynamics import foot_height, foot_height_gradient, foot_height_rate, normal_force, rhs
+from passivewalk.model.names import STATE_NAMES
 from passivewalk.model.parameters import Parameters
 from passivewalk.solvers.stepmap import (STATUS_NAMES, Options, Walker, default_threads, iterate_batch,
                       thread_count)
@@ -52,7 +53,6 @@ __all__ = [
     "first_exit", "DEFAULT_CONV_REL",
 ]
 
-STATE_NAMES = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st", "dtheta_sw")
 OUTCOMES = ("converged", "walking", "fell", "invalid")
 
 #: Default convergence tolerance relative to the gait's smallest per-coordinate

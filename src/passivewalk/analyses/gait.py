@@ -1,7 +1,10 @@
 """Gaits at given parameters: a preset's fixed point, or continuation from it.
 
-The front door used by the CLI and the workflow: name a preset, optionally
-change some parameters, get the period-one gait there.
+The front door used by the CLI (``passivewalk fixed-point``) and the workflow
+(the seed gait of every study, :func:`passivewalk.study.fanout.solve_seed`):
+name a preset, optionally change some parameters, get the period-one gait
+there.  :func:`gait_to_dict` is the CLI's JSON view of it; the workflow's
+dataset row is :func:`passivewalk.study.rows.gait_record` of the same solution.
 """
 
 from __future__ import annotations
@@ -40,7 +43,8 @@ class GaitSolution:
 
 def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = None, *,
                options: Options | None = None, jacobian: str = "exact",
-               fd_step: float = DEFAULT_FD_STEP, guess=None, progress=None) -> GaitSolution:
+               fd_step: float = DEFAULT_FD_STEP, guess=None, progress=None, tol: float = 1e-12,
+               max_rel_step: float = 0.02, min_ds: float = 1e-4) -> GaitSolution:
     """The gait of ``preset`` with ``changes`` applied.
 
     Without changes: Newton from the preset's printed q*.  With changes: Newton
@@ -50,6 +54,9 @@ def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = N
     computation); a lost gait is a status, not an exception.
     ``guess`` replaces the preset's printed q* as the Newton start at the
     preset's own parameters (where continuation starts), not at the target.
+    ``tol`` (max |P(q) - q| of a fixed point), ``max_rel_step`` and ``min_ds``
+    (continuation's first relative step and smallest path step): as in
+    :func:`passivewalk.solvers.continuation.continue_gait`.
     """
     pre = get_preset(preset)
     with warnings.catch_warnings():
@@ -63,14 +70,15 @@ def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = N
     x0 = np.asarray(pre.state if guess is None else guess, dtype=float)
     cont = None
     if params != pre.params:
-        cont = continue_gait(make, pre.params, x0, params, progress=progress)
+        cont = continue_gait(make, pre.params, x0, params, progress=progress, tol=tol,
+                             max_rel_step=max_rel_step, min_ds=min_ds)
         if not cont.success:
             fp = cont.fixed_point
             return GaitSolution(params, fp, cont)
         if jacobian == "exact":
             return GaitSolution(params, cont.fixed_point, cont)
         x0 = cont.fixed_point.state
-    fp = find_fixed_point(make(params), x0, jacobian=jacobian, fd_step=fd_step)
+    fp = find_fixed_point(make(params), x0, tol=tol, jacobian=jacobian, fd_step=fd_step)
     return GaitSolution(params, fp, cont)
 
 

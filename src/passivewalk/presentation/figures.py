@@ -19,21 +19,17 @@ from matplotlib import rc_context
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Patch, Rectangle
 
+from passivewalk.model.names import MATH_PARAM, MATH_STATE
+
 __all__ = ["save_figure", "plot_gait", "plot_eigenvalues", "plot_basin_slice",
            "plot_ray_radii", "plot_decay", "plot_stability_map", "COORD_LABELS",
            "OUTCOME_COLORS"]
 
 DEFAULT_FORMATS = ("png", "svg")
 
-#: Axis labels of state coordinates (mathtext).
-COORD_LABELS = {
-    "phi": r"\phi", "psi": r"\psi", "theta_st": r"\theta_{st}", "theta_sw": r"\theta_{sw}",
-    "dphi": r"\dot\phi", "dpsi": r"\dot\psi", "dtheta_st": r"\dot\theta_{st}",
-    "dtheta_sw": r"\dot\theta_{sw}",
-}
-PARAM_LABELS = {"alpha": r"\alpha", "W": "W", "R1": "R_1", "R2": "R_2", "Xcm": "X_{cm}",
-                "Ycm": "Y_{cm}", "Zcm": "Z_{cm}", "Ixx": "I_{XX}", "Iyy": "I_{YY}",
-                "Izz": "I_{ZZ}", "Ixy": "I_{XY}", "Ixz": "I_{XZ}", "Iyz": "I_{YZ}"}
+#: Axis labels of state coordinates and parameters (mathtext): :mod:`passivewalk.model.names`.
+COORD_LABELS = MATH_STATE
+PARAM_LABELS = MATH_PARAM
 
 #: Colours of basin outcomes; ``fell`` is split by the step map's status.
 OUTCOME_COLORS = {

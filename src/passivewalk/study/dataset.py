@@ -1,7 +1,7 @@
 """The gait dataset on disk: Parquet schema, metadata, atomic writes, reading back.
 
-This module is the IO layer of the study pipeline (:mod:`passivewalk.study`); it
-knows columns, files and metadata, nothing of the physics or of Snakemake.
+The study layer's file format (:mod:`passivewalk.study`): it knows columns,
+Parquet files and metadata, nothing of the physics or of Snakemake.
 
 Layout (hive partitioning on integer keys, never floats in paths)::
 
@@ -38,17 +38,20 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
+import pandas as pd
 import pyarrow as pa
 import pyarrow.dataset as pads
 import pyarrow.parquet as pq
 
-from passivewalk.model.parameters import PARAM_NAMES
+from passivewalk._files import atomic_write, canonical_json
+from passivewalk.model.names import (LENGTH, PARAM_NAMES, PARAM_UNITS, STATE_NAMES, STATE_UNITS,
+                                     TIME)
 
 __all__ = [
     "FORMAT_VERSION", "METADATA_KEY", "STATE_NAMES", "N_EIG", "Column", "COLUMNS",
     "PARTITION_COLUMNS", "DETERMINISTIC_EXCLUDE", "column_names", "arrow_schema",
     "records_to_table", "table_from_frame", "write_table_atomic", "read_table", "read_metadata",
-    "open_dataset", "part_path", "git_info", "canonical_json", "config_hash",
+    "open_dataset", "part_path", "git_info", "canonical_json", "config_hash", "DatasetError",
     "tables_equal", "compare_tables", "to_csv", "read_csv",
 ]
 
@@ -56,47 +59,12 @@ __all__ = [
 FORMAT_VERSION = 1
 #: Schema-metadata key of the JSON provenance object.
 METADATA_KEY = b"passivewalk"
-#: State components q* (post-heelstrike, paper's order).
-STATE_NAMES = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st", "dtheta_sw")
 #: Number of eigenvalues of the 8 x 8 step-map Jacobian.
 N_EIG = 8
 #: Hive partition keys of the dataset directory (not stored in part files).
 PARTITION_COLUMNS = ("study", "col")
 #: Columns that legitimately differ between identical computations (wall clock).
 DETERMINISTIC_EXCLUDE = ("seconds",)
-
-_LENGTH = "l (leg length)"
-_INERTIA = "m l^2"
-_TIME = "sqrt(l/g)"
-_RATE = "rad / sqrt(l/g)"
-
-_PARAM_UNITS = {
-    "alpha": ("rad", "slope angle (walker goes downhill in +x)"),
-    "W": (_LENGTH, "hip width: distance between the legs' hip points along the hinge"),
-    "R1": (_LENGTH, "disc-foot radius"),
-    "R2": (_LENGTH, "torus tube radius (only 0 is modelled)"),
-    "Xcm": (_LENGTH, "left leg's centre of mass, body x (forward)"),
-    "Ycm": (_LENGTH, "left leg's centre of mass, body y (left)"),
-    "Zcm": (_LENGTH, "left leg's centre of mass, body z (up the leg)"),
-    "Ixx": (_INERTIA, "left leg's inertia tensor about its centre of mass, xx"),
-    "Iyy": (_INERTIA, "left leg's inertia tensor, yy"),
-    "Izz": (_INERTIA, "left leg's inertia tensor, zz"),
-    "Ixy": (_INERTIA, "left leg's inertia tensor, xy"),
-    "Ixz": (_INERTIA, "left leg's inertia tensor, xz"),
-    "Iyz": (_INERTIA, "left leg's inertia tensor, yz"),
-}
-_STATE_UNITS = {
-    "phi": ("rad", "q*: heading of the stance leg, R_A = Rz(phi) Rx(psi) Ry(theta_st)"),
-    "psi": ("rad", "q*: bank of the stance leg"),
-    "theta_st": ("rad", "q*: pitch of the stance leg (positive: tilted forward)"),
-    "theta_sw": ("rad", "q*: swing leg relative to the stance leg, R_B = R_A Ry(theta_sw - pi) "
-                 "(pi: legs parallel)"),
-    "dphi": (_RATE, "q*: heading rate"),
-    "dpsi": (_RATE, "q*: bank rate"),
-    "dtheta_st": (_RATE, "q*: stance-leg pitch rate"),
-    "dtheta_sw": (_RATE, "q*: rate of theta_sw"),
-}
-
 
 @dataclass(frozen=True)
 class Column:
@@ -120,9 +88,9 @@ def _columns() -> tuple[Column, ...]:
                "grid index along the study's second grid parameter, 0-based; null for the seed "
                "and the spine"),
     ]
-    cols += [Column(n, pa.float64(), *_PARAM_UNITS[n], nullable=False) for n in PARAM_NAMES]
-    cols += [Column(n, pa.float64(), *_STATE_UNITS[n]) for n in STATE_NAMES]
-    cols.append(Column("period", pa.float64(), _TIME, "step period tau* (stance duration)"))
+    cols += [Column(n, pa.float64(), *PARAM_UNITS[n], nullable=False) for n in PARAM_NAMES]
+    cols += [Column(n, pa.float64(), *STATE_UNITS[n]) for n in STATE_NAMES]
+    cols.append(Column("period", pa.float64(), TIME, "step period tau* (stance duration)"))
     cols.append(Column("max_abs_eigenvalue", pa.float64(), "",
                        "largest eigenvalue modulus of the step-map Jacobian at q*"))
     for k in range(N_EIG):
@@ -137,7 +105,7 @@ def _columns() -> tuple[Column, ...]:
         Column("stable", pa.bool_(), "",
                "status ok and max|lambda| < 1 and min_clearance > 0 and min_normal_force > 0",
                nullable=False),
-        Column("min_clearance", pa.float64(), _LENGTH,
+        Column("min_clearance", pa.float64(), LENGTH,
                "least swing-foot clearance over the step (interior minimum of its height)"),
         Column("min_normal_force", pa.float64(), "m g",
                "least normal force on the stance foot over the step"),
@@ -217,7 +185,6 @@ def records_to_table(records: Sequence[Mapping[str, Any]], metadata: Mapping[str
 def table_from_frame(frame, metadata: Mapping[str, Any] | None) -> pa.Table:
     """Arrow table of any pandas DataFrame (e.g. a basin slice) with the provenance
     JSON under :data:`METADATA_KEY`; categorical columns become plain strings."""
-    import pandas as pd
     frame = frame.copy()
     for c in frame.columns:
         if isinstance(frame[c].dtype, pd.CategoricalDtype):
@@ -231,54 +198,13 @@ class DatasetError(ValueError):
     """A dataset file cannot be read or written; the message names the file."""
 
 
-def _tmp_name(path: Path) -> Path:
-    # Hidden (leading dot) and not ending in .parquet: pyarrow.dataset ignores
-    # files starting with '.', and '*.parquet' globs (duckdb) do not match.
-    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
-
-
 def write_table_atomic(table: pa.Table, path: str | os.PathLike) -> Path:
-    """Write ``table`` to ``path`` atomically: a temporary file in the same
-    directory, flushed and fsynced, then renamed over ``path``.
-
-    A reader (or a rerun after a kill) sees either no file or the complete one,
-    never a partial file.  Stale temporary files of earlier, killed writers in
-    that directory are removed first.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    for stale in path.parent.glob(f".{path.name}.*.tmp"):
-        try:
-            stale.unlink()
-        except FileNotFoundError:
-            pass
-    tmp = _tmp_name(path)
-    try:
-        with open(tmp, "wb") as fh:
-            pq.write_table(table, fh, compression="zstd")
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException as exc:
-        try:
-            tmp.unlink()
-        except FileNotFoundError:
-            pass
-        if isinstance(exc, OSError):
-            # e.g. a full disk (ENOSPC): say which file, keep the errno; nothing partial is left
-            raise OSError(exc.errno, f"cannot write {path}: {exc.strerror or exc}; "
-                          "no partial file was left, the previous file (if any) is unchanged"
-                          ) from exc
-        raise
-    try:  # make the rename itself durable
-        dfd = os.open(path.parent, os.O_RDONLY)
-        try:
-            os.fsync(dfd)
-        finally:
-            os.close(dfd)
-    except OSError:
-        pass
-    return path
+    """Write ``table`` to ``path`` as zstd Parquet, atomically
+    (:func:`passivewalk._files.atomic_write`): a reader, or a rerun after a kill,
+    sees either no file or the complete one."""
+    with atomic_write(path) as tmp, open(tmp, "wb") as fh:
+        pq.write_table(table, fh, compression="zstd")
+    return Path(path)
 
 
 def read_table(path: str | os.PathLike) -> pa.Table:
@@ -346,11 +272,6 @@ def git_info(path: str | os.PathLike | None = None) -> dict[str, Any]:
         return {"git_commit": None, "git_dirty": None}
 
 
-def canonical_json(obj: Any) -> str:
-    """Deterministic JSON (sorted keys, no spaces, floats by repr)."""
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
-
-
 def config_hash(obj: Any) -> str:
     """sha256 (hex) of :func:`canonical_json` of ``obj``."""
     return hashlib.sha256(canonical_json(obj).encode()).hexdigest()
@@ -359,7 +280,6 @@ def config_hash(obj: Any) -> str:
 # --- comparisons ---------------------------------------------------------------
 
 def _frame(table):
-    import pandas as pd
     if isinstance(table, pa.Table):
         return table.to_pandas()
     if isinstance(table, pd.DataFrame):
@@ -377,7 +297,6 @@ def compare_tables(actual, expected, *, tol: float = 1e-9,
     be equal (a null equals an empty string: CSV cannot tell them apart).
     Columns in ``exclude`` (wall-clock time) are ignored.
     """
-    import pandas as pd
     a, e = _frame(actual), _frame(expected)
     exclude = set(exclude)
     problems: list[str] = []
@@ -452,7 +371,6 @@ def to_csv(table: pa.Table, path: str | os.PathLike, *,
 def read_csv(path: str | os.PathLike):
     """Read a CSV written by :func:`to_csv` as a pandas DataFrame with the
     dataset's column types (nullable integers, booleans, strings)."""
-    import pandas as pd
     df = pd.read_csv(path, keep_default_na=False, na_values=[""])
     for c in df.columns:
         col = _BY_NAME.get(c)

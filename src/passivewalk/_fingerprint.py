@@ -1,0 +1,118 @@
+"""Code fingerprints: which source a result depends on, found by reading imports.
+
+A job's result depends on the module its function lives in and on every
+passivewalk module that module imports, transitively.  :func:`closure` finds
+that set statically: it parses each module's source (``ast``, nothing is
+imported or run) and follows every ``import passivewalk.x`` / ``from
+passivewalk.x import y`` statement -- at module level and inside functions
+(a lazy import is still code the job may run) -- plus, for each module, the
+``__init__`` of every package above it (Python runs those on import).
+:func:`fingerprint` is ``<version>+<sha256[:16]>`` of the closure's paths and
+sources and of the numba version (the compiled kernels are numba's output).
+
+So a change to a module changes the fingerprint of exactly the jobs that
+import it, directly or not: the workflow passes each rule its job's
+fingerprint as ``params: code=...`` (Snakemake's params rerun trigger), and
+each output file records it as ``code_hash`` in its metadata.
+"""
+
+from __future__ import annotations
+
+import ast
+import functools
+import hashlib
+from pathlib import Path
+
+import numba   # its version is part of every fingerprint: the kernels are numba's output
+
+__all__ = ["PACKAGE_ROOT", "module_path", "imports_of", "closure", "fingerprint"]
+
+_PKG = "passivewalk"
+#: The package's source directory.
+PACKAGE_ROOT = Path(__file__).resolve().parent
+
+
+def module_path(name: str, root: Path = PACKAGE_ROOT) -> Path | None:
+    """Source file of module ``name`` ('passivewalk.x.y'), or None if not in the package."""
+    parts = name.split(".")
+    if parts[0] != _PKG:
+        return None
+    base = root.joinpath(*parts[1:])
+    for p in (base.with_suffix(".py"), base / "__init__.py"):
+        if p.is_file():
+            return p
+    return None
+
+
+def _parents(name: str) -> list[str]:
+    parts = name.split(".")
+    return [".".join(parts[:k]) for k in range(1, len(parts))]
+
+
+def imports_of(name: str, root: Path = PACKAGE_ROOT, *, lazy: bool = True) -> set[str]:
+    """The package modules that module ``name`` imports (statically; with ``lazy``
+    also the imports inside functions)."""
+    path = module_path(name, root)
+    if path is None:
+        raise ModuleNotFoundError(f"{name}: not a module of {root}")
+    tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+    is_pkg = path.name == "__init__.py"
+    nodes = ast.walk(tree) if lazy else iter(tree.body)
+    out: set[str] = set()
+    for node in nodes:
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                pkg = name.split(".")
+                pkg = pkg[: len(pkg) - node.level + (1 if is_pkg else 0)]
+                mod = ".".join(pkg + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            # `from passivewalk.x import y`: the submodule x.y if there is one, else x
+            targets = [f"{mod}.{a.name}" if module_path(f"{mod}.{a.name}", root) else mod
+                       for a in node.names]
+        else:
+            continue
+        for t in targets:
+            if t.split(".")[0] == _PKG and module_path(t, root) is not None:
+                out.add(t)
+    out.discard(name)
+    return out
+
+
+def closure(*names: str, root: Path = PACKAGE_ROOT) -> tuple[str, ...]:
+    """Every package module that importing ``names`` may run, sorted."""
+    seen: set[str] = set()
+    todo = list(names)
+    while todo:
+        n = todo.pop()
+        if n in seen:
+            continue
+        seen.add(n)
+        todo.extend(_parents(n))
+        todo.extend(imports_of(n, root))
+    return tuple(sorted(seen))
+
+
+@functools.lru_cache(maxsize=None)
+def _fingerprint(names: tuple[str, ...], root: Path) -> str:
+    h = hashlib.sha256(f"numba {numba.__version__}\0".encode())
+    for n in closure(*names, root=root):
+        p = module_path(n, root)
+        h.update(n.encode() + b"\0" + p.read_bytes() + b"\0")
+    version = _version(root)
+    return f"{version}+{h.hexdigest()[:16]}"
+
+
+def _version(root: Path) -> str:
+    for node in ast.parse((root / "__init__.py").read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.Assign) and getattr(node.targets[0], "id", "") == "__version__":
+            return str(ast.literal_eval(node.value))
+    return "unknown"
+
+
+def fingerprint(*names: str, root: Path = PACKAGE_ROOT) -> str:
+    """``<version>+<sha256[:16]>`` of the sources of :func:`closure` of ``names`` and
+    of the numba version."""
+    return _fingerprint(tuple(sorted(names)), Path(root))

@@ -1,0 +1,103 @@
+"""Jobs of the grid fan-out: warm cache, seed, spine, columns, aggregate, reproduction.
+
+Each reads the files of the jobs before it (checked against the study's
+config hash), calls :mod:`passivewalk.study.fanout` and writes its file
+atomically with the provenance of :func:`passivewalk.jobs._common.study_metadata`.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Mapping, Sequence
+
+import pandas as pd
+
+from passivewalk import __version__
+from passivewalk._files import atomic_write, write_text_atomic
+from passivewalk.jobs._common import (as_study, checked_table, job, job_fingerprint, log,
+                                      read_records, write_records)
+from passivewalk.study.config import Study
+from passivewalk.study.dataset import read_metadata
+from passivewalk.study.fanout import (aggregate_records, solve_column, solve_seed, solve_spine,
+                                      warm_cache)
+from passivewalk.study.rows import reproduction_rows
+
+__all__ = ["CODE", "run_warm_cache", "run_seed", "run_spine", "run_column", "run_aggregate",
+           "run_reproduction"]
+
+#: Fingerprint of this module's code (``code_hash`` of the files it writes).
+CODE = job_fingerprint(__name__)
+
+
+@job
+def run_warm_cache(output: str, *, threads: int = 1) -> None:
+    """Warm numba's cache; write a small JSON report to ``output``."""
+    info = {"package_version": __version__, "code_hash": CODE, **warm_cache()}
+    log.info("cache warm: %s", info)
+    write_text_atomic(output, json.dumps(info, indent=2, sort_keys=True) + "\n")
+
+
+@job
+def run_seed(spec: Mapping[str, Any] | Study, output: str, *, threads: int = 1) -> None:
+    """Seed job: one record to ``output`` (Parquet)."""
+    study = as_study(spec)
+    write_records(study, [solve_seed(study)], output, "seed", CODE)
+
+
+@job
+def run_spine(spec: Mapping[str, Any] | Study, seed: str, output: str, *,
+              threads: int = 1) -> None:
+    """Spine job: read the seed file, continue along the first axis, write the spine."""
+    study = as_study(spec)
+    [seed_rec] = read_records(seed, study, "seed")
+    write_records(study, solve_spine(study, seed_rec, threads), output, "spine", CODE)
+
+
+@job
+def run_column(spec: Mapping[str, Any] | Study, col: int, source: str, output: str, *,
+               threads: int = 1) -> None:
+    """Column job: read the spine (or, without a grid, the seed), write the
+    column's part file of the hive dataset (no ``study``/``col`` columns)."""
+    study = as_study(spec)
+    col = int(col)
+    if study.has_grid:
+        recs = read_records(source, study, "spine")
+        src = [r for r in recs if r["col"] == col]
+        if len(src) != 1:
+            raise ValueError(f"{source}: no single spine record for col {col}")
+        rows = solve_column(study, col, src[0], threads)
+    else:
+        [seed_rec] = read_records(source, study, "seed")
+        rows = solve_column(study, col, seed_rec, threads)
+    n_ok = sum(r["status"] == "ok" for r in rows)
+    n_stable = sum(bool(r["stable"]) for r in rows)
+    log.info("col %d: %d rows, %d gaits, %d stable", col, len(rows), n_ok, n_stable)
+    write_records(study, rows, output, "column", CODE, col=col, partitioned=True)
+
+
+@job
+def run_aggregate(spec: Mapping[str, Any] | Study, parts: Sequence[str], output: str, *,
+                  threads: int = 1) -> None:
+    """Aggregate job: every part of a study into one file sorted by (col, row)."""
+    study = as_study(spec)
+    loaded = []
+    for p in parts:
+        table = checked_table(p, "column", config_hash=study.config_hash)
+        loaded.append((int(read_metadata(table)["col"]), table.to_pylist()))
+    recs = aggregate_records(study, loaded)
+    write_records(study, recs, output, "aggregate", CODE)
+
+
+@job
+def run_reproduction(spec: Mapping[str, Any] | Study, aggregate: str, output: str, *,
+                     threads: int = 1) -> None:
+    """Reproduction job: the study's gait vs the published values, as CSV."""
+    study = as_study(spec)
+    recs = read_records(aggregate, study, "aggregate")
+    rows = reproduction_rows(study, recs[0])
+    for r in rows:
+        log.info("%-18s paper %.7f ours %.10f diff %+.2e (bound %.0e) %s", r["quantity"],
+                 r["paper"], r["ours"], r["difference"], r["bound"], "ok" if r["ok"] else "NO")
+    with atomic_write(output) as tmp:
+        pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.12g", lineterminator="\n")
+

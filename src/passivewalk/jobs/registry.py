@@ -1,0 +1,93 @@
+"""Which job each workflow rule runs, and with which of the rule's inputs, outputs and params.
+
+:data:`RULES` maps a rule name to ``(module, function, arguments)``; the one
+workflow script (``workflow/scripts/job.py``) calls :func:`run_rule` with
+Snakemake's ``snakemake`` object, and ``workflow/rules/common.smk`` passes each
+rule :func:`code_of` its job as ``params: code=...``, so that Snakemake's params
+rerun trigger reruns a rule exactly when the code its job imports changes
+(:mod:`passivewalk._fingerprint`).  The job modules are imported by name, only
+when their rule runs: this module imports none of them, so its own fingerprint
+-- part of every job's -- does not cover them all.
+
+A new job: write ``run_<name>`` in a ``passivewalk.jobs`` module, add its rule
+here and in ``workflow/rules/*.smk`` (``script: "../scripts/job.py"``,
+``params: code=code("<rule>")``).
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from passivewalk.jobs._common import job_fingerprint
+
+__all__ = ["Job", "RULES", "code_of", "run_rule"]
+
+
+@dataclass(frozen=True)
+class Job:
+    """A rule's job: ``module.function(*arguments(snakemake))``."""
+
+    module: str
+    function: str
+    arguments: Callable[[Any], tuple]
+
+
+def _out(s):
+    return s.output[0]
+
+
+def _outs(s):
+    return list(s.output)
+
+
+_GRID, _BASIN, _FIG = "passivewalk.jobs.grid", "passivewalk.jobs.basin", "passivewalk.jobs.figures"
+_GAIT = "passivewalk.jobs.gait_figures"
+
+#: Rule name -> its job.
+RULES: dict[str, Job] = {
+    "warm_cache": Job(_GRID, "run_warm_cache", lambda s: (_out(s),)),
+    "seed": Job(_GRID, "run_seed", lambda s: (s.params.spec, _out(s))),
+    "spine": Job(_GRID, "run_spine", lambda s: (s.params.spec, s.input.seed, _out(s))),
+    "column": Job(_GRID, "run_column",
+                  lambda s: (s.params.spec, s.params.col, s.input.source, _out(s))),
+    "aggregate": Job(_GRID, "run_aggregate", lambda s: (s.params.spec, list(s.input), _out(s))),
+    "reproduction": Job(_GRID, "run_reproduction",
+                        lambda s: (s.params.spec, s.input[0], _out(s))),
+    "basin_slice": Job(_BASIN, "run_basin_slice",
+                       lambda s: (s.params.spec, s.params.study, s.input.seed, _out(s))),
+    "ray_batch": Job(_BASIN, "run_ray_batch", lambda s: (s.params.spec, s.params.study,
+                                                         s.params.batch, s.input.seed, _out(s))),
+    "ray_aggregate": Job(_BASIN, "run_ray_aggregate",
+                         lambda s: (s.params.spec, s.params.study, list(s.input), _out(s))),
+    "basin_summary": Job(_BASIN, "run_basin_summary",
+                         lambda s: (list(s.input.slices), list(s.input.rays), _out(s))),
+    "decay": Job("passivewalk.jobs.decay", "run_decay",
+                 lambda s: (s.params.spec, s.params.gait, s.input.seed, _out(s))),
+    "stability_map": Job(_FIG, "run_stability_map",
+                         lambda s: (s.params.spec, s.input[0], _outs(s))),
+    "basin_figure": Job(_FIG, "run_basin_figure", lambda s: (s.input[0], _outs(s))),
+    "ray_figure": Job(_FIG, "run_ray_figure", lambda s: (s.input[0], _outs(s))),
+    "eigenvalue_figure": Job(_FIG, "run_eigenvalue_figure",
+                             lambda s: (s.params.spec, s.input.seed, _outs(s))),
+    "decay_figure": Job(_FIG, "run_decay_figure", lambda s: (s.input[0], _outs(s))),
+    "gait_figure": Job(_GAIT, "run_gait_figure",
+                       lambda s: (s.params.spec, s.params.gait, s.input.seed, _outs(s))),
+    "animation": Job(_GAIT, "run_animation",
+                     lambda s: (s.params.spec, s.params.gait, s.input.seed, _out(s))),
+    "report": Job("passivewalk.jobs.report", "run_report",
+                  lambda s: (s.params.manifest, _out(s))),
+}
+
+
+def code_of(rule: str) -> str:
+    """The code fingerprint of ``rule``'s job (what its outputs record as ``code_hash``)."""
+    return job_fingerprint(RULES[rule].module)
+
+
+def run_rule(smk: Any) -> None:
+    """Run the job of the rule ``smk.rule`` (``smk``: Snakemake's ``snakemake`` object)."""
+    j = RULES[smk.rule]
+    fn = getattr(importlib.import_module(j.module), j.function)
+    fn(*j.arguments(smk), log_path=smk.log[0] if smk.log else None, threads=smk.threads)

@@ -1,0 +1,264 @@
+"""One function per report item kind: the item's HTML, captions read from its data files
+(package-private; see :mod:`passivewalk.presentation.report`)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from passivewalk.model.parameters import get_preset
+from passivewalk.presentation._report_html import (_Context, _Raw, _axis_text, _count, _e, _num,
+                                                   _pct, _sym, _table)
+from passivewalk.study.dataset import N_EIG
+from passivewalk.study.probes import finite_or_none
+from passivewalk.study.specs import RaySpec
+from passivewalk.study.summary import basin_summary_rows
+
+
+def _reproduction(ctx: _Context, item) -> str:
+    df = ctx.frame(item["table"])
+    rows = []
+    for r in df.itertuples(index=False):
+        ok = bool(r.ok) if not isinstance(r.ok, str) else r.ok == "True"
+        rows.append([_sym(r.quantity) if r.quantity != "max_abs_eigenvalue" else "max|λ|",
+                     f"{r.paper:.7f}", f"{r.ours:.10f}", f"{r.difference:+.2e}",
+                     f"{r.bound:.0e}", _Raw('<span class="ok">yes</span>' if ok else
+                                            '<span class="bad">NO</span>')])
+    n_ok = int(sum(bool(x) if not isinstance(x, str) else x == "True" for x in df["ok"]))
+    preset = str(df["preset"].iloc[0]) if len(df) else ""
+    cap = (f"The gait of study <b>{_e(item['name'])}</b> beside the published one (preset "
+           f"{_e(preset)}: Coleman, Garcia, Mombaur &amp; Ruina 2001): q* (post-heelstrike "
+           "state, rad and rad/√(l/g)), the step period τ* (√(l/g)) and the largest "
+           "eigenvalue modulus max|λ|.  The paper prints q* and τ* to 5 decimals and max|λ| "
+           f"to 7; the bounds are those of <code>passivewalk.analyses.reproduce</code>.  "
+           f"<b>{n_ok} of {len(df)}</b> quantities agree within their bounds.")
+    body = _table(["quantity", "paper", "passivewalk", "difference", "bound", "within"], rows)
+    return ctx.table(item, cap, body)
+
+
+def _stability_map(ctx: _Context, item) -> str:
+    src = item["sources"][0]
+    df = ctx.frame(src)
+    study = ctx.studies[item["name"]]
+    a, b = study.axes
+    ok = df["status"] == "ok"
+    n, n_ok, n_stable = len(df), int(ok.sum()), int(df["stable"].sum())
+    bad = df.loc[~ok, "status"].value_counts()
+    scuffed = int((ok & (df["min_clearance"] <= 0)).sum())
+    desc = ctx.description("studies", item["name"])
+    best = ""
+    if n_stable:
+        s = df[df["stable"]].sort_values("max_abs_eigenvalue").iloc[0]
+        best = (f"  The most stable gait: max|λ| = {s.max_abs_eigenvalue:.4f} at "
+                f"{_sym(a.param)} = {s[a.param]:.4g}, {_sym(b.param)} = {s[b.param]:.4g}.")
+    pre = get_preset(study.seed.preset).params.as_dict()
+    cap = (f"Stability map of study <b>{_e(item['name'])}</b>"
+           f"{' (' + _e(desc) + ')' if desc else ''}: the largest eigenvalue modulus "
+           "max|λ| of the step map's Jacobian (diverging colours centred at 1: blue stable, "
+           "red unstable), the step period τ* and the least swing-foot clearance over "
+           f"{_e(_axis_text(a.as_dict()))} × {_e(_axis_text(b.as_dict()))}.  Of {n} grid "
+           f"points, <b>{n_ok}</b> have a gait and <b>{n_stable}</b> are stable (outlined in "
+           "black: max|λ| &lt; 1, clearance &gt; 0 and normal force &gt; 0)"
+           + (f"; {scuffed} gaits scuff mid-swing (clearance ≤ 0, followed past the scuff)"
+              if scuffed else "")
+           + (f"; {n - n_ok} have none (grey, hatched: "
+              + ", ".join(f"{_e(k)} {v}" for k, v in bad.items()) + ")" if n > n_ok else "")
+           + f".{best}  ★: the paper's gait ({_sym(a.param)} = {pre[a.param]:g}, "
+           f"{_sym(b.param)} = {pre[b.param]:g}).")
+    return ctx.figure(item, cap)
+
+
+def _seed(ctx: _Context, item) -> dict:
+    df = ctx.frame(item["sources"][0])
+    return df.iloc[0].to_dict()
+
+
+def _gait(ctx: _Context, item) -> str:
+    rec = _seed(ctx, item)
+    g = ctx.gaits[item["name"]]
+    if rec["status"] != "ok":
+        cap = (f"No Fig. 2 for study <b>{_e(item['name'])}</b>: no seed gait "
+               f"({_e(rec['status'])}: {_e(rec['reason'])}).")
+        return ctx.figure(item, cap)
+    cap = (f"The paper's Fig. 2 for the gait of study <b>{_e(item['name'])}</b>: a gait cycle "
+           f"of {g.steps} steps (in the first the left leg is the stance leg).  (a) The "
+           "swing-leg angle from the slope normal, θ_sw + θ_st − π (stance pitch θ_st dashed); "
+           "(b) the swing-foot clearance, positive between collisions (least "
+           f"{rec['min_clearance']:.4f} l over a step); (c) heading φ and bank ψ of the real, "
+           "un-mirrored walker: more steer than lean.  Dotted lines: heelstrikes.  Step period "
+           f"τ* = {rec['period']:.5f} √(l/g); least normal force on the stance foot "
+           f"{rec['min_normal_force']:.4f} m g.")
+    return ctx.figure(item, cap)
+
+
+def _eigenvalues(ctx: _Context, item) -> str:
+    rec = _seed(ctx, item)
+    study = ctx.studies[item["name"]]
+    if rec["status"] != "ok" or rec.get("eig_re_0") is None \
+            or not np.isfinite(rec.get("eig_re_0", np.nan)):
+        return ctx.figure(item, f"No eigenvalues for study <b>{_e(item['name'])}</b>: "
+                                f"{_e(rec['status'])}: {_e(rec['reason'])}.")
+    ev = [complex(rec[f"eig_re_{k}"], rec[f"eig_im_{k}"]) for k in range(N_EIG)]
+    shown, seen = [], set()
+    for z in ev:
+        if z.imag < 0 and (round(z.real, 12), round(-z.imag, 12)) in seen:
+            continue
+        seen.add((round(z.real, 12), round(z.imag, 12)))
+        if abs(z) < 1e-9:
+            shown.append(f"0 (|λ| = {abs(z):.1e})")
+        elif abs(z.imag) > 1e-12:
+            shown.append(f"{z.real:.4f} ± {abs(z.imag):.4f}i")
+        else:
+            shown.append(f"{z.real:.4f}")
+    rho = rec["max_abs_eigenvalue"]
+    ref = ""
+    if not study.seed.changes:
+        pub = get_preset(study.seed.preset).max_abs_eigenvalue
+        ref = f" (published {pub:.7f}, difference {rho - pub:+.1e}; dotted circle)"
+    cap = (f"Eigenvalues of the step map's Jacobian at the gait of study "
+           f"<b>{_e(item['name'])}</b> in the complex plane, with the unit circle and the "
+           f"circle of radius max|λ| = <b>{rho:.7f}</b>{ref}: every eigenvalue is inside the "
+           f"unit circle, so the gait is {'asymptotically stable' if rho < 1 else 'UNSTABLE'}"
+           f".  Eigenvalues (|λ| largest first): {_e(', '.join(shown))}.  One is 0 to "
+           "rounding: the Poincaré section removes one dimension.")
+    return ctx.figure(item, cap)
+
+
+def _decay(ctx: _Context, item) -> str:
+    src = item["sources"][0]
+    md = ctx.meta(src)
+    df = ctx.frame(src)
+    rho = md.get("max_abs_eigenvalue")
+    rates = md.get("late_rates", {})
+    curves = []
+    for lab, d in df.groupby("label", sort=False):
+        last = d.iloc[-1]
+        status = "" if last["status"] in ("ok", "start") else f", {last['status']}"
+        curves.append(f"{_e(lab)} ({len(d) - 1} steps{_e(status)}, late rate "
+                      f"{_num(rates.get(lab), '.3f')} per step)")
+    cap = (f"Decay of perturbations of the gait of study <b>{_e(item['name'])}</b> "
+           "(<code>passivewalk.analyses.basin.perturbation_decay</code>; each perturbation is put back "
+           "on the Poincaré section, then iterated): the max-norm distance to q* after each "
+           "step, semilog, with C·max|λ|<sup>n</sup> fitted through the second half of each curve "
+           f"(dashed), max|λ| = {_num(rho, '.4f')}.  Curves: {'; '.join(curves)}.  The late "
+           "rate is the mean contraction per step over the second half; after a transient it "
+           "approaches max|λ| (oscillating: the leading eigenvalues are a complex pair).")
+    return ctx.figure(item, cap)
+
+
+def _animation(ctx: _Context, item) -> str:
+    g = ctx.gaits[item["name"]]
+    path = Path(item["image"])
+    with Image.open(path) as im:
+        frames, (w, h) = getattr(im, "n_frames", 1), im.size
+    cap = (f"The gait of study <b>{_e(item['name'])}</b> walking "
+           f"(<code>passivewalk.presentation.animation.animate_walker</code>): {g.animation_steps} steps at "
+           f"{g.fps} frames per second, one step per second ({frames} frames, {w}×{h} px, "
+           f"{path.stat().st_size / 1e6:.2f} MB).  Left leg blue, right leg red; outboard "
+           "masses on struts; footprints of past heelstrikes; the slope drawn with gravity "
+           "vertical.")
+    return ctx.figure(item, cap)
+
+
+def _summary_row(ctx: _Context, item, kind: str) -> dict | None:
+    for src in item["sources"]:
+        if Path(src).name == "summary.parquet":
+            df = ctx.frame(src)
+            hit = df[(df["kind"] == kind) & (df["name"] == item["name"])]
+            if len(hit):
+                return finite_or_none(hit.iloc[0].to_dict())
+    return None
+
+
+def _basin_slice(ctx: _Context, item) -> str:
+    md = ctx.meta(item["sources"][0])
+    s = _summary_row(ctx, item, "slice")
+    if s is None:       # no summary file: the same numbers from the slice itself
+        s = basin_summary_rows([item["sources"][0]], [])[0]
+    solve_for = _sym(md.get("settings", {}).get("solve_for", "theta_sw"))
+    fell = json.loads(s["fell_by_status"] or "{}")
+    cap = (f"Basin slice <b>{_e(item['name'])}</b> of the gait of study "
+           f"<b>{_e(md.get('study', ''))}</b>: {_e(s['description'])} (offsets added to q*, "
+           f"every cell put back on the Poincaré section by solving for {solve_for} and iterated "
+           f"up to {_count(s['n_steps'])} steps).  Converged (max-norm distance to q* &lt; "
+           f"{_num(s['conv_tol'], '.2g')}): <b>{_pct(s['converged_fraction'])}</b> "
+           f"({_count(s['n_converged'])} of {_count(s['n'])} cells; "
+           f"{_pct(s['converged_fraction_valid'])} of the valid ones); fell {_count(s['n_fell'])}"
+           + (" (" + ", ".join(f"{_e(k)} {v}" for k, v in fell.items()) + ")" if fell else "")
+           + f"; still walking {_count(s['n_walking'])}; invalid {_count(s['n_invalid'])}.  "
+           "Steps to converge: "
+           f"median {_num(s['steps_median'], '.0f')}, max {_count(s['steps_max'])}.  Left: "
+           "outcome of every cell; right: steps to converge; ★ the fixed point.")
+    return ctx.figure(item, cap)
+
+
+def _rays(ctx: _Context, item) -> str:
+    md = ctx.meta(item["sources"][0])
+    s = _summary_row(ctx, item, "rays") or {**md["summary"], **md["settings"],
+                                             "n": md["summary"]["n_rays"]}
+    r = md["rays"]
+    n_batches = RaySpec.from_dict(r).n_batches
+    bounded = s.get("bounded_by")
+    bounded = json.loads(bounded) if isinstance(bounded, str) else (bounded or {})
+    cap = (f"Basin radii of the gait of study <b>{_e(md.get('study', ''))}</b> along "
+           f"<b>{r['k']} random rays</b> (set {_e(item['name'])}: directions from seed "
+           f"{r['seed']}, {n_batches} jobs of up to {r['batch_size']} rays, "
+           f"{r['n_samples']} samples up to r_max = {r['r_max']:g} then {r['n_bisect']} "
+           f"bisections; each point iterated up to {_count(s.get('n_steps'))} steps, converged "
+           f"at a max-norm distance &lt; {_num(s.get('conv_tol'), '.2g')}).  The radius is in "
+           "units of each coordinate's excursion over a step "
+           f"(r = 0.1: 10 %).  Median <b>{_num(s.get('radius_median'), '.3f')}</b>, mean "
+           f"{_num(s.get('radius_mean'), '.3f')}, min {_num(s.get('radius_min'), '.3f')} "
+           f"({_num(s.get('radius_maxnorm_min'), '.2g')} in state units, max norm), quartiles "
+           f"{_num(s.get('radius_q25'), '.3f')} / {_num(s.get('radius_q75'), '.3f')}, max "
+           f"{_num(s.get('radius_max'), '.3f')}; {_count(s.get('n_censored'))} censored "
+           "(converged at every sample, radius ≥ r_max), "
+           f"{_count(s.get('n_not_star_shaped'))} not star-shaped; "
+           "bounded by " + (", ".join(f"{_e(k)} {v}" for k, v in bounded.items()
+                                      if k != "censored") or "–")
+           + f".  {_pct(s.get('converged_fraction'))} of the regular samples converge.  Left: "
+           "histogram; middle: empirical CDF; right: rank correlation of each |direction "
+           "component| with the radius.")
+    return ctx.figure(item, cap)
+
+
+def _basin_summary(ctx: _Context, item) -> str:
+    df = ctx.frame(item["table"])
+    slices = df[df["kind"] == "slice"]
+    rays = df[df["kind"] == "rays"]
+    parts = []
+    if len(slices):
+        parts.append(_table(
+            ["slice", "study", "cells", "converged", "converged fraction", "of valid cells",
+             "fell", "walking", "invalid", "median steps", "conv_tol", "n_steps"],
+            [[r.name, r.study, _count(r.n), _count(r.n_converged), _pct(r.converged_fraction),
+              _pct(r.converged_fraction_valid), _count(r.n_fell), _count(r.n_walking),
+              _count(r.n_invalid), _num(r.steps_median, ".0f"), _num(r.conv_tol, ".2g"),
+              _count(r.n_steps)]
+             for r in slices.itertuples(index=False)], left=2))
+    if len(rays):
+        parts.append(_table(
+            ["ray set", "study", "rays", "median", "mean", "min", "q25", "q75", "max",
+             "min (state units)", "censored", "not star-shaped", "samples converged"],
+            [[r.name, r.study, _count(r.n), _num(r.radius_median, ".4f"),
+              _num(r.radius_mean, ".4f"),
+              _num(r.radius_min, ".4f"), _num(r.radius_q25, ".4f"), _num(r.radius_q75, ".4f"),
+              _num(r.radius_max, ".4f"), _num(r.radius_maxnorm_min, ".3g"),
+              _count(r.n_censored), _count(r.n_not_star_shaped), _pct(r.converged_fraction)]
+             for r in rays.itertuples(index=False)], left=2))
+    cap = ("The basins in numbers (<code>results/basins/summary.parquet</code>): for each "
+           "slice the fraction of cells that converge to the gait, for each ray set the "
+           "statistics of the basin radius (in units of the gait's per-coordinate "
+           "excursions; censored rays enter at r_max).  The paper: “simple numerical probes "
+           "show … a small but non-infinitesimal basin of attraction”.")
+    return ctx.table(item, cap, "\n".join(parts))
+
+
+#: The renderer of each item kind.
+RENDER = {"reproduction": _reproduction, "stability_map": _stability_map, "gait": _gait,
+           "eigenvalues": _eigenvalues, "decay": _decay, "animation": _animation,
+           "basin_slice": _basin_slice, "rays": _rays, "basin_summary": _basin_summary}
+

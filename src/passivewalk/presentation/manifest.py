@@ -1,0 +1,65 @@
+"""What ``results/report.html`` shows, in order, and where each item comes from.
+
+:func:`report_manifest` builds the manifest that
+:func:`passivewalk.presentation.report.build_report` renders (see that module for
+its keys) from the plan and the path layout (:mod:`passivewalk.study.paths`);
+:func:`manifest_files` lists every file it shows or cites (the report's inputs).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from passivewalk.presentation.report import config_source
+from passivewalk.study import paths as P
+from passivewalk.study.plan import Plan
+
+__all__ = ["report_manifest", "manifest_files"]
+
+
+def report_manifest(plan: Plan, config: Mapping[str, Any], config_file: str | None,
+                    command: str) -> dict[str, Any]:
+    """The report's manifest: ``command``, ``config_file`` (None unless the resolved
+    config is that file's content), ``config`` and ``items``."""
+    items: list[dict[str, Any]] = [
+        {"kind": "reproduction", "name": s, "table": P.REPRODUCTION.format(study=s),
+         "files": [], "sources": [P.STUDY.format(study=s)]}
+        for s in plan.reproduce
+    ]
+    items += [
+        {"kind": "stability_map", "name": s, "image": P.figure(s, "stability"),
+         "files": [P.figure(s, "stability", "svg")], "sources": [P.STUDY.format(study=s)]}
+        for s in plan.grid_studies
+    ]
+    for g in plan.gaits:
+        seed = P.SEED.format(study=g)
+        for kind in ("gait", "eigenvalues", "decay"):
+            items.append({"kind": kind, "name": g, "image": P.figure(g, kind),
+                          "files": [P.figure(g, kind, "svg")],
+                          "sources": [P.DECAY.format(study=g) if kind == "decay" else seed]})
+        items.append({"kind": "animation", "name": g, "image": P.figure(g, "walker", "gif"),
+                      "files": [], "sources": [seed]})
+    if plan.basins or plan.rays:
+        items.append({"kind": "basin_summary", "name": "summary", "table": P.BASIN_SUMMARY,
+                      "files": [], "sources": []})
+    items += [
+        {"kind": "basin_slice", "name": b, "image": P.figure(b, "basin"),
+         "files": [P.figure(b, "basin", "svg")],
+         "sources": [P.BASIN.format(basin=b), P.BASIN_SUMMARY]}
+        for b in plan.basins
+    ]
+    items += [
+        {"kind": "rays", "name": r, "image": P.figure(r, "rays"),
+         "files": [P.figure(r, "rays", "svg")],
+         "sources": [P.RAYS.format(rays=r), P.BASIN_SUMMARY]}
+        for r in plan.rays
+    ]
+    return {"command": command, "config_file": config_source(config, config_file),
+            "config": config, "items": items}
+
+
+def manifest_files(manifest: Mapping[str, Any]) -> list[str]:
+    """Every file the report shows or cites, once each, in order."""
+    return list(dict.fromkeys(
+        p for it in manifest["items"]
+        for p in [it.get("image"), it.get("table"), *it["files"], *it["sources"]] if p))

@@ -1,0 +1,282 @@
+"""A study's plan: the seed gait, the optional 2-D grid and the solver settings.
+
+A *study* names a seed gait (a preset, optionally with some parameters
+changed) and, optionally, a 2-D grid over two of the 13 parameters (each axis:
+``start``, ``stop``, ``count``; values ``numpy.linspace(start, stop, count)``).
+The types, keys, ranges and defaults of the config are the JSON schema's
+(``workflow/schemas/config.schema.yaml``, read by :mod:`passivewalk.study.schema`);
+this module turns a config section into frozen dataclasses and checks only
+what a schema cannot say (a preset exists, stop >= start, the seed's
+parameters are valid, two different grid parameters).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import asdict, dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from passivewalk.model.parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters,
+                                          ParameterWarning, get_preset)
+from passivewalk.solvers.stepmap import Options
+from passivewalk.study._validate import StudyConfigError, check_keys, check_name, number
+from passivewalk.study.dataset import FORMAT_VERSION, config_hash
+
+__all__ = ["StudyConfigError", "SolverSettings", "Axis", "Seed", "Target", "Study",
+           "parse_study", "reproduce_studies"]
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Tolerances of every solve in a study.
+
+    rtol, atol, t_max, max_steps, hip_min, ground_tol : step-map options
+        (:class:`passivewalk.solvers.stepmap.Options`; t_max in sqrt(l/g), hip_min and
+        ground_tol in l).
+    newton_tol : max |P(q) - q| accepted as a fixed point.
+    max_rel_step, min_ds : continuation's largest relative first step and
+        smallest path step (:func:`passivewalk.solvers.continuation.continue_gait`).
+    allow_scuff : follow gaits past a mid-swing scuff (``Options.allow_scuff``):
+        such gaits get min_clearance < 0 and stable = False instead of ending the
+        branch, so stability maps show max|lambda| there too.  Default True.
+    """
+
+    # the step-map options' defaults are Options' own
+    rtol: float = Options.rtol
+    atol: float = Options.atol
+    t_max: float = Options.t_max
+    max_steps: int = Options.max_steps
+    hip_min: float = Options.hip_min
+    ground_tol: float = Options.ground_tol
+    newton_tol: float = 1e-12
+    max_rel_step: float = 0.02
+    min_ds: float = 1e-4
+    allow_scuff: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("newton_tol", "max_rel_step", "min_ds"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool)
+                    and math.isfinite(v) and v > 0):
+                raise StudyConfigError(f"solver.{name}: must be a positive number, got {v!r}")
+        try:
+            self.options()
+        except ValueError as exc:
+            raise StudyConfigError(f"solver: {exc}") from None
+        if not isinstance(self.allow_scuff, bool):
+            raise StudyConfigError(f"solver.allow_scuff: must be true or false, got "
+                                   f"{self.allow_scuff!r}")
+
+    def options(self) -> Options:
+        """The step-map options."""
+        return Options(rtol=self.rtol, atol=self.atol, t_max=self.t_max,
+                       max_steps=self.max_steps, hip_min=self.hip_min,
+                       ground_tol=self.ground_tol, allow_scuff=self.allow_scuff)
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One grid axis: ``count`` values of parameter ``param`` from ``start`` to
+    ``stop`` inclusive (``numpy.linspace``); count 1 gives ``start`` alone."""
+
+    param: str
+    start: float
+    stop: float
+    count: int
+
+    def values(self) -> tuple[float, ...]:
+        return tuple(float(v) for v in np.linspace(self.start, self.stop, self.count))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"param": self.param, "start": self.start, "stop": self.stop,
+                "count": self.count}
+
+
+@dataclass(frozen=True)
+class Seed:
+    """A preset, optionally with parameters changed (``changes``: sorted name/value pairs)."""
+
+    preset: str
+    changes: tuple[tuple[str, float], ...] = ()
+
+    def parameters(self) -> Parameters:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ParameterWarning)
+            return get_preset(self.preset).params.replace(**dict(self.changes))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"preset": self.preset, "set": dict(self.changes)}
+
+
+@dataclass(frozen=True)
+class Target:
+    """A point on a branch: grid indices (None where not applicable), the 13
+    parameter values (possibly invalid) and a label for messages."""
+
+    col: int | None
+    row: int | None
+    values: Mapping[str, float]
+    label: str
+
+
+@dataclass(frozen=True)
+class Study:
+    """A seed gait and an optional 2-D grid (``axes``: () or (first, second))."""
+
+    name: str
+    seed: Seed
+    axes: tuple[Axis, ...] = ()
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    description: str = ""
+
+    @property
+    def has_grid(self) -> bool:
+        return len(self.axes) == 2
+
+    @property
+    def n_cols(self) -> int:
+        """Number of column jobs (first-axis count; 1 without a grid)."""
+        return self.axes[0].count if self.has_grid else 1
+
+    @property
+    def n_rows(self) -> int:
+        return self.axes[1].count if self.has_grid else 1
+
+    def to_dict(self, *, description: bool = False) -> dict[str, Any]:
+        """JSON-ready description of the computation (round-trips through
+        :meth:`from_dict`); the free-text description only if asked for, so that
+        editing it changes neither the config hash nor the jobs' parameters."""
+        d = {"name": self.name, "seed": self.seed.as_dict(),
+             "grid": [a.as_dict() for a in self.axes], "solver": self.solver.as_dict()}
+        if description:
+            d["description"] = self.description
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Study":
+        d = dict(d)
+        return parse_study(d.pop("name"), d, {})
+
+    @property
+    def config_hash(self) -> str:
+        """sha256 of the study's canonical description (seed, grid, solver) and the
+        dataset format: equal hashes mean the same computation."""
+        return config_hash({"study": self.to_dict(), "format_version": FORMAT_VERSION})
+
+    def seed_values(self) -> dict[str, float]:
+        return self.seed.parameters().as_dict()
+
+    def spine_target(self, col: int) -> Target:
+        a = self.axes[0]
+        v = self.seed_values()
+        v[a.param] = a.values()[col]
+        return Target(col, None, v, f"col={col} ({a.param}={v[a.param]:.6g})")
+
+    def grid_target(self, col: int, row: int) -> Target:
+        a, b = self.axes
+        v = self.seed_values()
+        v[a.param] = a.values()[col]
+        v[b.param] = b.values()[row]
+        return Target(col, row, v, f"col={col} row={row} ({a.param}={v[a.param]:.6g}, "
+                                   f"{b.param}={v[b.param]:.6g})")
+
+
+def parse_study(name: str, d: Mapping[str, Any], solver: Mapping[str, Any]) -> Study:
+    where = f"studies.{name}"
+    check_name(where, name, "study")
+    if not isinstance(d, Mapping):
+        raise StudyConfigError(f"{where}: must be a mapping")
+    check_keys(where, d, ("description", "seed", "grid", "solver"))
+    own = d.get("solver") or {}
+    for w, s in (("solver", solver), (f"{where}.solver", own)):
+        if not isinstance(s, Mapping):
+            raise StudyConfigError(f"{w}: must be a mapping")
+        check_keys(w, s, list(SolverSettings.__dataclass_fields__))
+    try:
+        settings = SolverSettings(**{**solver, **own})
+    except StudyConfigError as exc:
+        raise StudyConfigError(f"{where}: {exc}") from None
+    seed_d = d.get("seed")
+    if not isinstance(seed_d, Mapping):
+        raise StudyConfigError(f"{where}.seed: required mapping with key 'preset'")
+    check_keys(f"{where}.seed", seed_d, ("preset", "set"))
+    preset = seed_d.get("preset")
+    if preset not in PRESETS:
+        raise StudyConfigError(f"{where}.seed.preset: unknown preset {preset!r}; known: "
+                               f"{', '.join(sorted(PRESETS))}")
+    changes = seed_d.get("set") or {}
+    if not isinstance(changes, Mapping):
+        raise StudyConfigError(f"{where}.seed.set: must be a mapping NAME: VALUE")
+    for k in changes:
+        if k not in PARAM_NAMES:
+            raise StudyConfigError(f"{where}.seed.set: unknown parameter {k!r}; known: "
+                                   f"{', '.join(PARAM_NAMES)}")
+    seed = Seed(preset, tuple(sorted((k, number(f"{where}.seed.set.{k}", v))
+                                     for k, v in changes.items())))
+    try:
+        seed.parameters()
+    except ParameterError as exc:
+        raise StudyConfigError(f"{where}.seed: invalid seed parameters: {exc}") from None
+    grid = d.get("grid") or []
+    if not isinstance(grid, Sequence) or isinstance(grid, str) or len(grid) not in (0, 2):
+        raise StudyConfigError(f"{where}.grid: must list exactly two axes "
+                               "(param, start, stop, count)")
+    axes = []
+    for k, ax in enumerate(grid):
+        aw = f"{where}.grid[{k}]"
+        if not isinstance(ax, Mapping):
+            raise StudyConfigError(f"{aw}: must be a mapping with param, start, stop, count")
+        check_keys(aw, ax, ("param", "start", "stop", "count"))
+        for key in ("param", "start", "stop", "count"):
+            if key not in ax:
+                raise StudyConfigError(f"{aw}: missing key {key!r}")
+        param = ax["param"]
+        if param not in PARAM_NAMES:
+            raise StudyConfigError(f"{aw}.param: unknown parameter {param!r}; known: "
+                                   f"{', '.join(PARAM_NAMES)}")
+        start = number(f"{aw}.start", ax["start"])
+        stop = number(f"{aw}.stop", ax["stop"])
+        count = ax["count"]
+        if isinstance(count, bool) or not isinstance(count, int):
+            raise StudyConfigError(f"{aw}.count: must be an integer, got {count!r}")
+        if count < 1:
+            raise StudyConfigError(f"{aw}.count: must be >= 1, got {count}")
+        if stop < start:
+            raise StudyConfigError(f"{aw} ({param}): stop {stop:g} < start {start:g}")
+        if count > 1 and stop == start:
+            raise StudyConfigError(f"{aw} ({param}): stop equals start but count is {count}; "
+                                   "use count 1 for a single value")
+        axes.append(Axis(param, start, stop, count))
+    if len(axes) == 2 and axes[0].param == axes[1].param:
+        raise StudyConfigError(f"{where}.grid: both axes vary {axes[0].param!r}; "
+                               "choose two different parameters")
+    desc = d.get("description", "")
+    if not isinstance(desc, str):
+        raise StudyConfigError(f"{where}.description: must be a string")
+    return Study(name, seed, tuple(axes), settings, desc)
+
+
+
+def reproduce_studies(config: Mapping[str, Any], studies: Mapping[str, Study]) -> list[str]:
+    """The study names listed under ``reproduce`` (checked: each must be a study
+    without grid whose seed is an unchanged preset)."""
+    names = config.get("reproduce") or []
+    if isinstance(names, str) or not isinstance(names, Sequence):
+        raise StudyConfigError("reproduce: must be a list of study names")
+    for n in names:
+        if n not in studies:
+            raise StudyConfigError(f"reproduce: {n!r} is not a study; studies: "
+                                   f"{', '.join(studies)}")
+        s = studies[n]
+        if s.has_grid or s.seed.changes:
+            raise StudyConfigError(f"reproduce: study {n!r} must have no grid and an "
+                                   "unchanged preset as its seed (it is compared with the "
+                                   "published gait)")
+    return list(names)
+

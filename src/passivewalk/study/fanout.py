@@ -1,0 +1,248 @@
+"""The fan-out of a study: seed gait, spine, grid columns, each along branches.
+
+The computation fans out as independent jobs:
+
+1. **seed** -- Newton from the preset's printed q*; with changes, continuation
+   from the preset to the seed's parameters.
+2. **spine** -- from the seed, continuation along the first grid parameter to
+   every grid value of it (second parameter held at the seed's value), outwards
+   in both directions.  One row per first-axis index ``col``.
+3. **columns** -- one job per ``col``: from the spine point, continuation along
+   the second parameter to every grid value of it, outwards in both directions.
+   One row per grid point (``col``, ``row``).
+
+Along a branch each gait is the start of the next continuation.  A lost
+continuation (fold, fall, parameters leaving the valid set) ends the branch:
+that point and every later one on it are rows with status ``not_reached``
+(``invalid_parameters`` where the parameters themselves are invalid) and the
+reason; the job still succeeds.  A study without a grid is its seed alone (one
+row, ``col`` = ``row`` = 0).  Rows are built by
+:func:`passivewalk.study.rows.gait_record`; nothing here touches files.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import warnings
+from typing import Any, Mapping, Sequence
+
+import numba
+import numpy as np
+from joblib import Parallel, delayed
+
+from passivewalk.analyses.gait import solve_gait
+from passivewalk.model.parameters import ParameterError, Parameters, ParameterWarning, get_preset
+from passivewalk.solvers.continuation import continue_gait
+from passivewalk.solvers.fixedpoint import find_fixed_point
+from passivewalk.solvers.stepmap import Options, Walker, iterate_batch
+from passivewalk.study.config import Study, Target
+from passivewalk.study.rows import describe, gait_record, params_of, state_of
+
+__all__ = ["follow_branch", "split_branches", "solve_seed", "solve_spine", "solve_column",
+           "aggregate_records", "warm_cache"]
+
+log = logging.getLogger("passivewalk.study")
+
+
+def follow_branch(study: Study, start_params: Parameters, start_state: np.ndarray,
+                  start_label: str, targets: Sequence[Target]) -> list[dict[str, Any]]:
+    """Continue a gait through ``targets`` in order; one record per target.
+
+    Each reached gait starts the continuation to the next target.  The first
+    target that cannot be reached (or has invalid parameters) gets the reason;
+    every later target is ``not_reached`` with "branch lost at ..." -- so a
+    lost branch is data, never an exception.
+    """
+    solver = study.solver
+    options = solver.options()
+
+    def make(p: Parameters) -> Walker:
+        return Walker(p, options)
+
+    p_prev, x_prev, prev_label = start_params, np.asarray(start_state, float), start_label
+    lost: str | None = None
+    out = []
+    for t in targets:
+        t0 = time.perf_counter()
+        if lost is not None:
+            rec = gait_record(study, t, None, "not_reached", lost)
+        else:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ParameterWarning)
+                    p = Parameters(**t.values)
+            except ParameterError as exc:
+                rec = gait_record(study, t, None, "invalid_parameters", str(exc))
+                lost = f"branch lost at {t.label}: invalid parameters there ({exc})"
+            else:
+                cont = continue_gait(make, p_prev, x_prev, p, max_rel_step=solver.max_rel_step,
+                                     min_ds=solver.min_ds, tol=solver.newton_tol)
+                dt = time.perf_counter() - t0
+                if cont.success:
+                    fp = cont.fixed_point
+                    rec = gait_record(study, t, fp, "ok",
+                                  f"{fp.reason}; continued from {prev_label} in "
+                                  f"{cont.steps} steps", steps=cont.steps, seconds=dt)
+                    p_prev, x_prev, prev_label = p, fp.state, t.label
+                else:
+                    rec = gait_record(study, t, None, "not_reached",
+                                  f"from {prev_label}: {cont.reason}", steps=cont.steps,
+                                  seconds=dt)
+                    lost = (f"branch lost between {prev_label} and {t.label}: "
+                            f"{cont.reason}")
+        rec["seconds"] = time.perf_counter() - t0
+        log.info("%s: %s", t.label, describe(rec))
+        out.append(rec)
+    return out
+
+
+def split_branches(values: Sequence[float], v0: float) -> tuple[list[int], list[int]]:
+    """Indices going up from v0 (values >= v0, ascending) and down (values < v0,
+    descending): the two outward branches from v0."""
+    up = [k for k, v in enumerate(values) if v >= v0]
+    down = [k for k, v in enumerate(values) if v < v0][::-1]
+    return up, down
+
+
+def _run_branches(study: Study, p0: Parameters, x0: np.ndarray, label: str,
+                  branches: Sequence[Sequence[Target]], threads: int) -> list[dict]:
+    branches = [b for b in branches if b]
+    n = max(1, min(int(threads), len(branches)))
+    if n == 1:
+        results = [follow_branch(study, p0, x0, label, b) for b in branches]
+    else:
+        # Threads: the compiled step map releases the GIL; each branch is an
+        # independent sequence of computations, so results do not depend on n.
+        results = Parallel(n_jobs=n, backend="threading")(
+            delayed(follow_branch)(study, p0, x0, label, b) for b in branches)
+    return [r for res in results for r in res]
+
+
+def solve_seed(study: Study) -> dict[str, Any]:
+    """The seed gait as one record (``col`` = ``row`` = None), solved by the front door
+    :func:`passivewalk.analyses.gait.solve_gait` with the study's solver settings:
+    Newton from the preset's printed q*; if the seed changes parameters,
+    continuation from the preset's gait to them."""
+    pre = get_preset(study.seed.preset)
+    target = Target(None, None, study.seed_values(), f"seed ({study.seed.preset}"
+                    + "".join(f", {k}={v:g}" for k, v in study.seed.changes) + ")")
+    solver = study.solver
+    t0 = time.perf_counter()
+    sol = solve_gait(pre.name, dict(study.seed.changes), options=solver.options(),
+                     tol=solver.newton_tol, max_rel_step=solver.max_rel_step,
+                     min_ds=solver.min_ds)
+    fp, cont = sol.fixed_point, sol.continuation
+    if cont is None:
+        rec = gait_record(study, target, fp, "ok" if fp.success else fp.status,
+                          fp.reason if fp.success else
+                          f"no gait from the preset's printed q*: {fp.reason}")
+    elif cont.success:
+        rec = gait_record(study, target, fp, "ok", f"{fp.reason}; continued from preset "
+                          f"{pre.name} in {cont.steps} steps", steps=cont.steps)
+    else:
+        rec = gait_record(study, target, None, "not_reached",
+                          f"from preset {pre.name}: {cont.reason}", steps=cont.steps)
+    rec["seconds"] = time.perf_counter() - t0
+    log.info("%s: %s", target.label, describe(rec))
+    return rec
+
+
+def solve_spine(study: Study, seed: Mapping[str, Any], threads: int = 1) -> list[dict]:
+    """Spine records (``col`` = 0..n_cols-1, ``row`` None), continued from the seed
+    along the first grid parameter, both directions in parallel if threads > 1."""
+    if not study.has_grid:
+        raise ValueError(f"study {study.name!r} has no grid, hence no spine")
+    a = study.axes[0]
+    targets = [study.spine_target(i) for i in range(a.count)]
+    if seed["status"] != "ok":
+        why = f"no seed gait: {seed['status']}: {seed['reason']}"
+        return [gait_record(study, t, None, "not_reached", why) for t in targets]
+    up, down = split_branches(a.values(), float(seed[a.param]))
+    recs = _run_branches(study, params_of(seed), state_of(seed), "the seed",
+                         [[targets[i] for i in up], [targets[i] for i in down]], threads)
+    return sorted(recs, key=lambda r: r["col"])
+
+
+def solve_column(study: Study, col: int, source: Mapping[str, Any],
+                 threads: int = 1) -> list[dict]:
+    """Records of grid column ``col`` (rows 0..n_rows-1), continued from the spine
+    record ``source`` along the second grid parameter, both directions.
+
+    For a study without a grid, ``source`` is the seed and the one record is
+    the seed at ``col`` = ``row`` = 0.
+    """
+    if not study.has_grid:
+        if col != 0:
+            raise ValueError(f"study {study.name!r} has no grid: only col 0 exists")
+        rec = dict(source)
+        rec.update(study=study.name, col=0, row=0)
+        return [rec]
+    if not 0 <= col < study.n_cols:
+        raise ValueError(f"study {study.name!r}: col must be in 0..{study.n_cols - 1}, "
+                         f"got {col}")
+    if source.get("col") != col:
+        raise ValueError(f"spine record is for col {source.get('col')}, not {col}")
+    b = study.axes[1]
+    targets = [study.grid_target(col, j) for j in range(b.count)]
+    if source["status"] != "ok":
+        why = f"no spine gait at col={col}: {source['status']}: {source['reason']}"
+        return [gait_record(study, t, None, "not_reached", why) for t in targets]
+    up, down = split_branches(b.values(), float(source[b.param]))
+    label = f"spine point col={col} ({b.param}={float(source[b.param]):.6g})"
+    recs = _run_branches(study, params_of(source), state_of(source), label,
+                         [[targets[j] for j in up], [targets[j] for j in down]], threads)
+    return sorted(recs, key=lambda r: r["row"])
+
+
+def aggregate_records(study: Study, parts: Sequence[tuple[int, Sequence[Mapping]]]
+                      ) -> list[dict]:
+    """All grid records of a study sorted by (col, row); checks completeness
+    (every grid point exactly once) and raises ValueError otherwise."""
+    recs = []
+    for col, rows in parts:
+        for r in rows:
+            r = dict(r)
+            r.update(study=study.name, col=int(col))
+            recs.append(r)
+    recs.sort(key=lambda r: (r["col"], r["row"]))
+    keys = [(r["col"], r["row"]) for r in recs]
+    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]
+    if keys != want:
+        missing = sorted(set(want) - set(keys))
+        extra = sorted(set(keys) - set(want))
+        raise ValueError(f"study {study.name!r}: grid incomplete or duplicated "
+                         f"(missing {missing[:5]}, unexpected {extra[:5]}, "
+                         f"{len(keys)} rows for {len(want)} points)")
+    return recs
+
+
+def warm_cache() -> dict[str, Any]:
+    """Compile (or load from numba's on-disk cache) every kernel the studies use:
+    step map, exact Jacobian, batch step map, a fixed point and a continuation."""
+    t0 = time.perf_counter()
+    pre = get_preset("coleman2001")
+    w = Walker(pre.params, Options())
+    x = np.asarray(pre.state, float)
+    w.step(x)
+    w.step_jacobian(x)
+    w.step_many(np.vstack([x, x]), threads=1)
+    fp = find_fixed_point(w, x)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        p1 = pre.params.replace(alpha=pre.params.alpha + 1e-3)
+    cont = continue_gait(lambda p: Walker(p, Options()), pre.params, fp.state, p1)
+    # the basin kernel: a short batch from q* (what analyses.basin.classify_states runs)
+    X = np.ascontiguousarray(np.vstack([fp.state, fp.state]))
+    st, ns = np.empty(2, dtype=np.int64), np.empty(2, dtype=np.int64)
+    fd, xf = np.empty(2), np.empty((2, 8))
+    o = Options()
+    iterate_batch(X, pre.params.as_array(), 2, np.ascontiguousarray(fp.state), 1e-8, o.rtol,
+                  o.atol, o.t_max, o.max_steps, o.hip_min, o.ground_tol, st, ns, fd, xf, False)
+    extra = {"basin": "ok" if int(st[0]) == 0 else f"status {int(st[0])}"}
+    secs = time.perf_counter() - t0
+    return {"numba_version": numba.__version__, "numba_cache_dir": numba.config.CACHE_DIR
+            or "(beside the package sources)",
+            "check": {"fixed_point": fp.status, "continuation": cont.status,
+                      "max_abs_eigenvalue": fp.max_abs_eigenvalue, **extra},
+            "seconds": secs}

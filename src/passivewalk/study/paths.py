@@ -1,0 +1,82 @@
+"""The output layout: every file the workflow writes, relative to its working directory.
+
+The rules (``workflow/rules/*.smk``), the report's manifest
+(:mod:`passivewalk.presentation.manifest`) and the tests read these patterns;
+``{wildcard}`` fields are Snakemake wildcards (``str.format`` fills them here).
+Hive partitioning on integer keys, never floats in paths::
+
+    results/dataset/study=<name>/col=<i>/part-0.parquet   one file per column job
+    results/studies/<name>.parquet                          one sorted file per study
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["WARM", "SEED", "SPINE", "PART", "STUDY", "REPRODUCTION", "BASIN", "RAY_PART",
+           "RAYS", "BASIN_SUMMARY", "DECAY", "FIGURE", "REPORT", "LOGS", "figure", "log",
+           "all_outputs"]
+
+WARM = "results/warm-cache.json"
+SEED = "results/work/{study}/seed.parquet"
+SPINE = "results/work/{study}/spine.parquet"
+PART = "results/dataset/study={study}/col={col}/part-0.parquet"
+STUDY = "results/studies/{study}.parquet"
+REPRODUCTION = "results/reproduction/{study}.csv"
+BASIN = "results/basins/{basin}.parquet"
+RAY_PART = "results/basins/rays/{rays}/batch={batch}/part-0.parquet"
+RAYS = "results/basins/rays/{rays}.parquet"
+#: The basins' summary (hence "summary" is not a basin name).
+BASIN_SUMMARY = "results/basins/summary.parquet"
+DECAY = "results/gaits/{study}_decay.parquet"
+FIGURE = "results/figures/{name}_{kind}.{fmt}"
+REPORT = "results/report.html"
+
+#: Log of each rule (Snakemake patterns).
+LOGS = {
+    "warm_cache": "logs/warm_cache.log",
+    "seed": "logs/{study}/seed.log",
+    "spine": "logs/{study}/spine.log",
+    "column": "logs/{study}/col={col}.log",
+    "aggregate": "logs/{study}/aggregate.log",
+    "reproduction": "logs/{study}/reproduction.log",
+    "stability_map": "logs/{study}/stability_map.log",
+    "basin_slice": "logs/basins/{basin}.log",
+    "ray_batch": "logs/basins/rays/{rays}/batch={batch}.log",
+    "ray_aggregate": "logs/basins/rays/{rays}/aggregate.log",
+    "basin_summary": "logs/basins/summary.log",
+    "basin_figure": "logs/basins/{basin}_figure.log",
+    "ray_figure": "logs/basins/rays/{rays}/figure.log",
+    "gait_figure": "logs/{study}/gait_figure.log",
+    "eigenvalue_figure": "logs/{study}/eigenvalue_figure.log",
+    "decay": "logs/{study}/decay.log",
+    "decay_figure": "logs/{study}/decay_figure.log",
+    "animation": "logs/{study}/animation.log",
+    "report": "logs/report.log",
+}
+
+
+def figure(name: str, kind: str, fmt: str = "png") -> str:
+    """A figure's path: ``results/figures/<name>_<kind>.<fmt>``."""
+    return FIGURE.format(name=name, kind=kind, fmt=fmt)
+
+
+def log(rule: str) -> str:
+    """The log pattern of ``rule``."""
+    return LOGS[rule]
+
+
+def all_outputs(plan: Any, report_inputs: list[str] = ()) -> list[str]:
+    """Every data file a plan (:class:`passivewalk.study.plan.Plan`) asks for; with
+    figures on, also ``report_inputs`` and the report."""
+    out = [STUDY.format(study=s) for s in plan.studies]
+    out += [REPRODUCTION.format(study=s) for s in plan.reproduce]
+    out += [BASIN.format(basin=b) for b in plan.basins]
+    out += [RAYS.format(rays=r) for r in plan.rays]
+    if plan.basins or plan.rays:
+        out.append(BASIN_SUMMARY)
+    out += [DECAY.format(study=g) for g in plan.gaits]
+    if plan.figures:
+        out += [p for p in report_inputs if p not in out]
+        out.append(REPORT)
+    return out

@@ -1,0 +1,89 @@
+"""Rows of the gait dataset: one record per gait (grid point), and the paper's comparison.
+
+A record is a dict keyed by the dataset's columns
+(:data:`passivewalk.study.dataset.COLUMNS`): the 13 parameters, q*, the step
+period, the eigenvalues, stability, clearance, normal force, status and
+reason.  :func:`gait_record` is the one builder every solve goes through.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any, Mapping
+
+import numpy as np
+
+from passivewalk.analyses.reproduce import comparison_rows
+from passivewalk.model.names import PARAM_NAMES, STATE_NAMES
+from passivewalk.model.parameters import Parameters, ParameterWarning
+from passivewalk.solvers.fixedpoint import FixedPointResult
+from passivewalk.study.config import Study, Target
+from passivewalk.study.dataset import N_EIG
+
+__all__ = ["gait_record", "state_of", "params_of", "describe", "no_gait_reason",
+           "reproduction_rows"]
+
+
+def gait_record(study: Study, target: Target, fp: FixedPointResult | None, status: str,
+                reason: str, *, steps: int = 0, seconds: float = 0.0) -> dict[str, Any]:
+    """The dataset row of ``target``: its parameters and, when ``status`` is ok and
+    ``fp`` converged, the gait's q*, period, eigenvalues, clearance and force."""
+    rec: dict[str, Any] = {"study": study.name, "col": target.col, "row": target.row}
+    rec.update({n: float(target.values[n]) for n in PARAM_NAMES})
+    ok = fp is not None and fp.success and status == "ok"
+    if ok:
+        rec.update({n: float(v) for n, v in zip(STATE_NAMES, fp.state)})
+        rec["period"] = fp.period
+        rec["residual"] = fp.residual
+        rec["min_clearance"] = fp.min_clearance
+        rec["min_normal_force"] = fp.min_normal_force
+        ev = fp.eigenvalues
+        if ev is not None:
+            rec["max_abs_eigenvalue"] = fp.max_abs_eigenvalue
+            for k in range(N_EIG):
+                rec[f"eig_abs_{k}"] = float(np.abs(ev[k]))
+                rec[f"eig_re_{k}"] = float(ev[k].real)
+                rec[f"eig_im_{k}"] = float(ev[k].imag)
+    rec["stable"] = bool(ok and fp.stable)
+    rec["status"] = status
+    rec["reason"] = reason
+    rec["iterations"] = int(fp.iterations) if fp is not None else 0
+    rec["continuation_steps"] = int(steps)
+    rec["seconds"] = float(seconds)
+    return rec
+
+
+def state_of(rec: Mapping[str, Any]) -> np.ndarray:
+    """q* of a record (8 floats, :data:`STATE_NAMES` order)."""
+    return np.array([rec[n] for n in STATE_NAMES], dtype=float)
+
+
+def params_of(rec: Mapping[str, Any]) -> Parameters:
+    """The parameters of a record (possibly outside the paper's range: no warning)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        return Parameters(**{n: rec[n] for n in PARAM_NAMES})
+
+
+def describe(rec: Mapping[str, Any]) -> str:
+    """One line for the log."""
+    if rec["status"] == "ok":
+        return (f"ok  max|lambda|={rec['max_abs_eigenvalue']:.6f}  "
+                f"{'stable' if rec['stable'] else 'unstable'}  "
+                f"{rec['continuation_steps']} steps  {rec['seconds']:.3f} s")
+    return f"{rec['status']}: {rec['reason']}"
+
+
+def no_gait_reason(seed: Mapping[str, Any]) -> str | None:
+    """Why a seed record has no gait (None if it has one)."""
+    return None if seed["status"] == "ok" else \
+        f"no seed gait: {seed['status']}: {seed['reason']}"
+
+
+def reproduction_rows(study: Study, record: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The study's gait beside the preset's published values (study, preset, quantity,
+    paper, ours, difference, bound, ok): :func:`passivewalk.analyses.reproduce.comparison_rows`
+    of the record."""
+    ours = {n: record.get(n) for n in (*STATE_NAMES, "period", "max_abs_eigenvalue")}
+    return [{"study": study.name, **r} for r in
+            comparison_rows(study.seed.preset, ours, record["status"] == "ok")]

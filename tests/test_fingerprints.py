@@ -1,0 +1,95 @@
+"""Rerun fingerprints per job: a change to a module reruns exactly the jobs that import it.
+
+On the CI study in a temporary directory: every output is created empty and
+``snakemake --touch`` records it as made by the current code (the params of
+every rule, among them its ``code`` fingerprint, go into ``.snakemake/``).
+Then ``snakemake -n`` with a copy of the package in which one module is
+edited lists what would rerun: after an edit of ``analyses/basin.py`` the
+basin jobs and what depends on them, and no grid job; after an edit of
+``presentation/figures.py`` the figure jobs and the report only.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from passivewalk._fingerprint import closure, fingerprint
+from passivewalk.jobs.registry import RULES, code_of
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
+
+GRID = {"warm_cache", "seed", "spine", "column", "aggregate", "reproduction"}
+FIGURES = {"stability_map", "basin_figure", "ray_figure", "eigenvalue_figure", "decay_figure",
+           "gait_figure", "animation"}
+
+
+def _snakemake(workdir: Path, src: Path, *args: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=str(src))
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+           "--directory", str(workdir), *args]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return r
+
+
+def _planned_rules(out: str) -> set[str]:
+    """The rules in a dry run's job-stats table."""
+    if "Nothing to be done" in out:
+        return set()
+    table = out[out.index("Job stats:"):].split("total", 1)[0]
+    return {m.group(1) for m in re.finditer(r"^(\w+)\s+\d+$", table, flags=re.M)} - {"job", "all"}
+
+
+def _edited_copy(tmp: Path, name: str, module: str) -> Path:
+    dst = tmp / name
+    shutil.copytree(SRC / "passivewalk", dst / "passivewalk",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    p = dst / "passivewalk" / module
+    p.write_text(p.read_text(encoding="utf-8") + "\n# an edit\n", encoding="utf-8")
+    return dst
+
+
+@pytest.fixture(scope="module")
+def touched(tmp_path_factory):
+    """The CI study's outputs, all recorded as up to date for the current code."""
+    d = tmp_path_factory.mktemp("fingerprints")
+    (d / "config").mkdir()
+    shutil.copy(TEST_CONFIG, d / "config" / "config.yaml")
+    summary = _snakemake(d, SRC, "--summary").stdout
+    outputs = [line.split("\t")[0] for line in summary.splitlines()[1:] if "\t" in line]
+    assert "results/report.html" in outputs and len(outputs) > 20
+    for o in outputs:
+        (d / o).parent.mkdir(parents=True, exist_ok=True)
+        (d / o).touch()
+    _snakemake(d, SRC, "--touch", "--forceall", "--cores", "1")
+    return d
+
+
+def test_each_rule_has_its_jobs_fingerprint():
+    for rule, job in RULES.items():
+        assert code_of(rule) == fingerprint(job.module, "passivewalk.jobs.registry")
+    assert code_of("basin_slice") != code_of("seed") != code_of("stability_map")
+    assert "passivewalk.analyses.basin" not in closure("passivewalk.jobs.grid")
+
+
+def test_edit_of_the_basin_module_reruns_basin_jobs_only(touched, tmp_path):
+    src = _edited_copy(tmp_path, "basin_edit", "analyses/basin.py")
+    planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
+    assert {"basin_slice", "ray_batch", "ray_aggregate", "basin_summary", "decay"} <= planned
+    assert planned & GRID == set(), planned
+    assert "stability_map" not in planned and "gait_figure" not in planned
+
+
+def test_edit_of_the_figure_code_reruns_figures_and_report_only(touched, tmp_path):
+    src = _edited_copy(tmp_path, "figures_edit", "presentation/figures.py")
+    planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
+    assert planned == FIGURES | {"report"}, planned
