@@ -11,6 +11,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
 from passivewalk.study.configio import ConfigFileError, merge_config
+from passivewalk.study.schema import SCHEMA_PATH
 
 min_version("9.0")
 
@@ -22,7 +23,9 @@ try:
 except ConfigFileError as exc:
     raise WorkflowError(str(exc)) from None
 
-validate(config, "workflow/schemas/config.schema.yaml")
+# The schema (package data) holds the config's keys, types, ranges and defaults;
+# nothing is filled in here (the plan's dataclasses read the defaults from it).
+validate(config, str(SCHEMA_PATH), set_default=False)
 
 
 include: "workflow/rules/common.smk"

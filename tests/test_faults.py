@@ -37,6 +37,7 @@ from passivewalk.jobs import grid as JG
 from passivewalk.study import config as SC
 from passivewalk.study import plan as SP
 from passivewalk.study import specs as SS
+from passivewalk.study.schema import SCHEMA_PATH
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
@@ -159,7 +160,7 @@ def test_job_order_does_not_change_results(tmp_path):
 
 # --- configs -----------------------------------------------------------------------
 
-SCHEMA = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
+SCHEMA = str(SCHEMA_PATH)
 BASE = yaml.safe_load(TEST_CONFIG.read_text())
 
 

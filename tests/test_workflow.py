@@ -36,6 +36,7 @@ import pytest
 import yaml
 
 from passivewalk.study import dataset as D
+from passivewalk.study import paths as P
 from passivewalk.study import config as SC
 from passivewalk.study import plan as SP
 from passivewalk.study import specs as SS
@@ -84,19 +85,19 @@ def _gaits() -> dict[str, SS.GaitFigures]:
 
 def _figures(workdir: Path) -> list[Path]:
     """Every figure and animation the CI study must produce."""
-    fig = workdir / "results" / "figures"
-    out = [fig / f"{n}_stability.{x}" for n, s in _studies().items() if s.has_grid
+    out = [P.figure(n, "stability", x) for n, s in _studies().items() if s.has_grid
            for x in ("png", "svg")]
-    out += [fig / f"{n}_basin.{x}" for n in _basins() for x in ("png", "svg")]
-    out += [fig / f"{n}_rays.{x}" for n in _rays() for x in ("png", "svg")]
-    out += [fig / f"{n}_{k}.{x}" for n in _gaits() for k in ("gait", "eigenvalues", "decay")
+    out += [P.figure(n, "basin", x) for n in _basins() for x in ("png", "svg")]
+    out += [P.figure(n, "rays", x) for n in _rays() for x in ("png", "svg")]
+    out += [P.figure(n, k, x) for n in _gaits() for k in ("gait", "eigenvalues", "decay")
             for x in ("png", "svg")]
-    out += [fig / f"{n}_walker.gif" for n in _gaits()]
+    out += [P.figure(n, "walker", "gif") for n in _gaits()]
+    out = [workdir / o for o in out]
     return out
 
 
 def _parts(workdir: Path) -> list[Path]:
-    return sorted((workdir / "results" / "dataset").glob("study=*/col=*/part-0.parquet"))
+    return sorted(workdir.glob(P.PART.format(study="*", col="*")))
 
 
 @pytest.fixture(scope="module")
@@ -161,11 +162,11 @@ def run_b(tmp_path_factory, run_a):
 def test_outputs_exist(run_a):
     studies = _studies()
     for name, st in studies.items():
-        assert (run_a / "results" / "studies" / f"{name}.parquet").is_file()
+        assert (run_a / P.STUDY.format(study=name)).is_file()
         assert [p.parent.name for p in _parts(run_a) if f"study={name}/" in p.as_posix()] == \
             [f"col={i}" for i in range(st.n_cols)]
         if st.has_grid:
-            png = run_a / "results" / "figures" / f"{name}_stability.png"
+            png = run_a / P.figure(name, "stability")
             assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # Only integer keys in the dataset's paths.
     for p in _parts(run_a):
@@ -177,28 +178,28 @@ def test_outputs_exist(run_a):
 
 def test_matches_expected_results(run_a):
     for name in _studies():
-        actual = D.read_table(run_a / "results" / "studies" / f"{name}.parquet")
+        actual = D.read_table(run_a / P.STUDY.format(study=name))
         expected = D.read_csv(EXPECTED / f"{name}.csv")
         assert D.compare_tables(actual, expected, tol=1e-9) == []
     for name in _basins():
-        actual = D.read_table(run_a / "results" / "basins" / f"{name}.parquet")
+        actual = D.read_table(run_a / P.BASIN.format(basin=name))
         expected = D.read_csv(EXPECTED / f"basin_{name}.csv")
         assert D.compare_tables(actual, expected, tol=1e-9, keys=("i_a", "i_b")) == []
 
 
 def test_basin_slice(run_a):
     for name, spec in _basins().items():
-        df = pd.read_parquet(run_a / "results" / "basins" / f"{name}.parquet")
+        df = pd.read_parquet(run_a / P.BASIN.format(basin=name))
         assert list(zip(df.i_a, df.i_b)) == [(i, j) for i in range(spec.a.count)
                                              for j in range(spec.b.count)]
         assert set(df.outcome) <= {"converged", "walking", "fell", "invalid"}
         centre = df[(df.delta_a == 0) & (df.delta_b == 0)]
         assert list(centre.outcome) == ["converged"]          # q* itself
         assert (df.loc[df.outcome == "fell", "reason"].str.len() > 0).all()
-        md = D.read_metadata(run_a / "results" / "basins" / f"{name}.parquet")
+        md = D.read_metadata(run_a / P.BASIN.format(basin=name))
         assert md["basin"] == spec.to_dict() and md["basin_hash"] == spec.config_hash
         assert md["settings"]["n_steps"] == spec.n_steps
-        png = run_a / "results" / "figures" / f"{name}_basin.png"
+        png = run_a / P.figure(name, "basin")
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -260,7 +261,7 @@ def test_figures_and_animation(run_a):
     for f in _figures(run_a):
         assert f.read_bytes()[:len(magic[f.suffix])] == magic[f.suffix], f
     for name in _gaits():
-        gif = run_a / "results" / "figures" / f"{name}_walker.gif"
+        gif = run_a / P.figure(name, "walker", "gif")
         assert gif.stat().st_size < 5e6
         assert "animation: frame" in (run_a / "logs" / name / "animation.log").read_text()
     # No temporary figure files left behind.
@@ -288,7 +289,7 @@ def check_report(path: Path) -> str:
 
 def test_report(run_a, tmp_path, monkeypatch):
     from passivewalk.presentation import report as R
-    report = run_a / "results" / "report.html"
+    report = run_a / P.REPORT
     text = check_report(report)
     # every figure, the tables, their captions, the numbers and the provenance
     for needle in ("Table 1.", "Figure 1.", "Stability map of study", "Fig. 2",
@@ -309,7 +310,7 @@ def test_report(run_a, tmp_path, monkeypatch):
     assert srcs <= set(man["files"])                 # every source in the files table
     for f in man["files"].values():
         assert len(f["sha256"]) == 64
-    seed = man["files"]["results/work/paper/seed.parquet"]
+    seed = man["files"][P.SEED.format(study="paper")]
     assert seed["config_hash"] == _studies()["paper"].config_hash and "tolerances" in seed
     # Built again from the embedded manifest, elsewhere: the same checks pass, and two
     # builds are identical (no timestamps).
@@ -330,7 +331,7 @@ def test_snakemake_report(run_a):
 
 def test_aggregate_is_sorted_complete_and_consistent(run_a):
     for name, st in _studies().items():
-        df = pd.read_parquet(run_a / "results" / "studies" / f"{name}.parquet")
+        df = pd.read_parquet(run_a / P.STUDY.format(study=name))
         keys = list(zip(df.col, df.row))
         assert keys == [(i, j) for i in range(st.n_cols) for j in range(st.n_rows)]
         assert (df.study == name).all()
@@ -344,7 +345,7 @@ def test_aggregate_is_sorted_complete_and_consistent(run_a):
             a, b = st.axes
             assert (df[a.param] == [a.values()[i] for i in df.col]).all()
             assert (df[b.param] == [b.values()[j] for j in df.row]).all()
-    tiny = pd.read_parquet(run_a / "results" / "studies" / "tiny.parquet")
+    tiny = pd.read_parquet(run_a / P.STUDY.format(study="tiny"))
     # alpha = 0.015 is past a fold (near alpha = 0.0186): that spine point and so the
     # whole column are not reached, and the jobs succeeded.
     assert (tiny.loc[tiny.col == 0, "status"] == "not_reached").all()
@@ -359,7 +360,7 @@ def test_aggregate_is_sorted_complete_and_consistent(run_a):
 def test_metadata(run_a):
     studies = _studies()
     for name, st in studies.items():
-        for path in [run_a / "results" / "studies" / f"{name}.parquet",
+        for path in [run_a / P.STUDY.format(study=name),
                      *[p for p in _parts(run_a) if f"study={name}/" in p.as_posix()]]:
             md = D.read_metadata(path)
             assert md["config_hash"] == st.config_hash
@@ -372,8 +373,21 @@ def test_metadata(run_a):
         assert part["kind"] == "column" and isinstance(part["col"], int)
 
 
+def test_code_hash_is_the_rules_fingerprint(run_a):
+    """Each file records the fingerprint of the code of the job that wrote it
+    (the rule's `code` param): grid and basin files differ, as their code does."""
+    from passivewalk.jobs.registry import code_of
+    expect = {P.SEED.format(study="paper"): "seed", P.STUDY.format(study="tiny"): "aggregate",
+              P.BASIN.format(basin="paper_tiny"): "basin_slice",
+              P.RAYS.format(rays="paper_rays_tiny"): "ray_aggregate",
+              P.BASIN_SUMMARY: "basin_summary", P.DECAY.format(study="paper"): "decay"}
+    for path, rule in expect.items():
+        assert D.read_metadata(run_a / path)["code_hash"] == code_of(rule), path
+    assert code_of("seed") != code_of("basin_slice")
+
+
 def test_reproduction_of_the_paper(run_a):
-    rep = pd.read_csv(run_a / "results" / "reproduction" / "paper.csv")
+    rep = pd.read_csv(run_a / P.REPRODUCTION.format(study="paper"))
     assert set(rep.quantity) >= {"phi", "period", "max_abs_eigenvalue"}
     assert rep.ok.all(), rep
 
@@ -410,8 +424,8 @@ def test_rerun_completes_only_what_is_missing(run_b):
 def test_rerun_and_cores_give_identical_content(run_a, run_b):
     d, _ = run_b
     for name in _studies():
-        a = D.read_table(run_a / "results" / "studies" / f"{name}.parquet")
-        b = D.read_table(d / "results" / "studies" / f"{name}.parquet")
+        a = D.read_table(run_a / P.STUDY.format(study=name))
+        b = D.read_table(d / P.STUDY.format(study=name))
         assert D.tables_equal(a, b), name
         ma, mb = D.read_metadata(a), D.read_metadata(b)
         for m in (ma, mb):
@@ -419,8 +433,8 @@ def test_rerun_and_cores_give_identical_content(run_a, run_b):
             m.pop("git_dirty", None)
         assert ma == mb
     for name in _basins():
-        a = D.read_table(run_a / "results" / "basins" / f"{name}.parquet")
-        b = D.read_table(d / "results" / "basins" / f"{name}.parquet")
+        a = D.read_table(run_a / P.BASIN.format(basin=name))
+        b = D.read_table(d / P.BASIN.format(basin=name))
         assert D.tables_equal(a, b), name
     others = [f"basins/rays/{n}.parquet" for n in _rays()] + ["basins/summary.parquet"]
     others += [f"gaits/{n}_decay.parquet" for n in _gaits()]

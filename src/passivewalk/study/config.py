@@ -4,7 +4,7 @@ A *study* names a seed gait (a preset, optionally with some parameters
 changed) and, optionally, a 2-D grid over two of the 13 parameters (each axis:
 ``start``, ``stop``, ``count``; values ``numpy.linspace(start, stop, count)``).
 The types, keys, ranges and defaults of the config are the JSON schema's
-(``workflow/schemas/config.schema.yaml``, read by :mod:`passivewalk.study.schema`);
+(``src/passivewalk/study/config.schema.yaml``, read by :mod:`passivewalk.study.schema`);
 this module turns a config section into frozen dataclasses and checks only
 what a schema cannot say (a preset exists, stop >= start, the seed's
 parameters are valid, two different grid parameters).
@@ -12,17 +12,17 @@ parameters are valid, two different grid parameters).
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import asdict, dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 
-from passivewalk.model.parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters,
+from passivewalk.model.parameters import (PRESETS, ParameterError, Parameters,
                                           ParameterWarning, get_preset)
 from passivewalk.solvers.stepmap import Options
-from passivewalk.study._validate import StudyConfigError, check_keys, check_name, number
+from passivewalk.study._validate import StudyConfigError, finite
+from passivewalk.study.schema import check_definition, default
 from passivewalk.study.dataset import FORMAT_VERSION, config_hash
 
 __all__ = ["StudyConfigError", "SolverSettings", "Axis", "Seed", "Target", "Study",
@@ -51,24 +51,20 @@ class SolverSettings:
     max_steps: int = Options.max_steps
     hip_min: float = Options.hip_min
     ground_tol: float = Options.ground_tol
-    newton_tol: float = 1e-12
-    max_rel_step: float = 0.02
-    min_ds: float = 1e-4
-    allow_scuff: bool = True
+    newton_tol: float = default("solver", "newton_tol")
+    max_rel_step: float = default("solver", "max_rel_step")
+    min_ds: float = default("solver", "min_ds")
+    allow_scuff: bool = default("solver", "allow_scuff")
 
     def __post_init__(self) -> None:
+        # types and ranges are the schema's; finiteness and the step-map options'
+        # own checks (Options) are not
         for name in ("newton_tol", "max_rel_step", "min_ds"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool)
-                    and math.isfinite(v) and v > 0):
-                raise StudyConfigError(f"solver.{name}: must be a positive number, got {v!r}")
+            finite(f"solver.{name}", getattr(self, name))
         try:
             self.options()
         except ValueError as exc:
             raise StudyConfigError(f"solver: {exc}") from None
-        if not isinstance(self.allow_scuff, bool):
-            raise StudyConfigError(f"solver.allow_scuff: must be true or false, got "
-                                   f"{self.allow_scuff!r}")
 
     def options(self) -> Options:
         """The step-map options."""
@@ -160,8 +156,11 @@ class Study:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "Study":
-        d = dict(d)
-        return parse_study(d.pop("name"), d, {})
+        """A study back from :meth:`to_dict` (as a job receives it), re-validated."""
+        d = {k: v for k, v in d.items() if not (k == "grid" and not v)}  # [] = no grid
+        name = d.pop("name")
+        check_definition("study", d, f"studies.{name}")
+        return parse_study(name, d, {})
 
     @property
     def config_hash(self) -> str:
@@ -188,65 +187,30 @@ class Study:
 
 
 def parse_study(name: str, d: Mapping[str, Any], solver: Mapping[str, Any]) -> Study:
+    """The study ``name`` of a config (already valid against the schema: see
+    :func:`passivewalk.study.plan.load_plan`); checks what the schema cannot say."""
     where = f"studies.{name}"
-    check_name(where, name, "study")
-    if not isinstance(d, Mapping):
-        raise StudyConfigError(f"{where}: must be a mapping")
-    check_keys(where, d, ("description", "seed", "grid", "solver"))
-    own = d.get("solver") or {}
-    for w, s in (("solver", solver), (f"{where}.solver", own)):
-        if not isinstance(s, Mapping):
-            raise StudyConfigError(f"{w}: must be a mapping")
-        check_keys(w, s, list(SolverSettings.__dataclass_fields__))
     try:
-        settings = SolverSettings(**{**solver, **own})
+        settings = SolverSettings(**{**solver, **(d.get("solver") or {})})
     except StudyConfigError as exc:
         raise StudyConfigError(f"{where}: {exc}") from None
-    seed_d = d.get("seed")
-    if not isinstance(seed_d, Mapping):
-        raise StudyConfigError(f"{where}.seed: required mapping with key 'preset'")
-    check_keys(f"{where}.seed", seed_d, ("preset", "set"))
-    preset = seed_d.get("preset")
+    seed_d = d["seed"]
+    preset = seed_d["preset"]
     if preset not in PRESETS:
         raise StudyConfigError(f"{where}.seed.preset: unknown preset {preset!r}; known: "
                                f"{', '.join(sorted(PRESETS))}")
     changes = seed_d.get("set") or {}
-    if not isinstance(changes, Mapping):
-        raise StudyConfigError(f"{where}.seed.set: must be a mapping NAME: VALUE")
-    for k in changes:
-        if k not in PARAM_NAMES:
-            raise StudyConfigError(f"{where}.seed.set: unknown parameter {k!r}; known: "
-                                   f"{', '.join(PARAM_NAMES)}")
-    seed = Seed(preset, tuple(sorted((k, number(f"{where}.seed.set.{k}", v))
+    seed = Seed(preset, tuple(sorted((k, finite(f"{where}.seed.set.{k}", v))
                                      for k, v in changes.items())))
     try:
         seed.parameters()
     except ParameterError as exc:
         raise StudyConfigError(f"{where}.seed: invalid seed parameters: {exc}") from None
-    grid = d.get("grid") or []
-    if not isinstance(grid, Sequence) or isinstance(grid, str) or len(grid) not in (0, 2):
-        raise StudyConfigError(f"{where}.grid: must list exactly two axes "
-                               "(param, start, stop, count)")
     axes = []
-    for k, ax in enumerate(grid):
+    for k, ax in enumerate(d.get("grid") or []):
         aw = f"{where}.grid[{k}]"
-        if not isinstance(ax, Mapping):
-            raise StudyConfigError(f"{aw}: must be a mapping with param, start, stop, count")
-        check_keys(aw, ax, ("param", "start", "stop", "count"))
-        for key in ("param", "start", "stop", "count"):
-            if key not in ax:
-                raise StudyConfigError(f"{aw}: missing key {key!r}")
-        param = ax["param"]
-        if param not in PARAM_NAMES:
-            raise StudyConfigError(f"{aw}.param: unknown parameter {param!r}; known: "
-                                   f"{', '.join(PARAM_NAMES)}")
-        start = number(f"{aw}.start", ax["start"])
-        stop = number(f"{aw}.stop", ax["stop"])
-        count = ax["count"]
-        if isinstance(count, bool) or not isinstance(count, int):
-            raise StudyConfigError(f"{aw}.count: must be an integer, got {count!r}")
-        if count < 1:
-            raise StudyConfigError(f"{aw}.count: must be >= 1, got {count}")
+        param, count = ax["param"], ax["count"]
+        start, stop = finite(f"{aw}.start", ax["start"]), finite(f"{aw}.stop", ax["stop"])
         if stop < start:
             raise StudyConfigError(f"{aw} ({param}): stop {stop:g} < start {start:g}")
         if count > 1 and stop == start:
@@ -256,19 +220,13 @@ def parse_study(name: str, d: Mapping[str, Any], solver: Mapping[str, Any]) -> S
     if len(axes) == 2 and axes[0].param == axes[1].param:
         raise StudyConfigError(f"{where}.grid: both axes vary {axes[0].param!r}; "
                                "choose two different parameters")
-    desc = d.get("description", "")
-    if not isinstance(desc, str):
-        raise StudyConfigError(f"{where}.description: must be a string")
-    return Study(name, seed, tuple(axes), settings, desc)
-
+    return Study(name, seed, tuple(axes), settings, d.get("description", ""))
 
 
 def reproduce_studies(config: Mapping[str, Any], studies: Mapping[str, Study]) -> list[str]:
     """The study names listed under ``reproduce`` (checked: each must be a study
     without grid whose seed is an unchanged preset)."""
     names = config.get("reproduce") or []
-    if isinstance(names, str) or not isinstance(names, Sequence):
-        raise StudyConfigError("reproduce: must be a list of study names")
     for n in names:
         if n not in studies:
             raise StudyConfigError(f"reproduce: {n!r} is not a study; studies: "

@@ -9,15 +9,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from passivewalk.study._validate import StudyConfigError, check_keys
 from passivewalk.study.config import Study, parse_study, reproduce_studies
+from passivewalk.study.schema import check_config, schema
 from passivewalk.study.specs import (BasinSpec, GaitFigures, RaySpec, load_basins, load_gaits,
                                      load_rays)
 
 __all__ = ["Plan", "load_plan", "load_studies", "CONFIG_SECTIONS"]
 
-#: Top-level keys of a workflow config.
-CONFIG_SECTIONS = ("studies", "solver", "reproduce", "figures", "basins", "rays", "gaits")
+#: Top-level keys of a workflow config (the schema's).
+CONFIG_SECTIONS = tuple(schema()["properties"])
 
 
 @dataclass(frozen=True)
@@ -40,17 +40,14 @@ class Plan:
 def load_plan(config: Mapping[str, Any]) -> Plan:
     """Parse and check a workflow config (every section, once).
 
-    Raises :class:`StudyConfigError` naming the problem: unknown preset or
-    parameter, stop < start, count < 1, the same parameter on both axes, invalid
-    seed parameters, unknown keys.  Grid points whose parameters are invalid are
+    Raises :class:`StudyConfigError` naming the problem: first what the schema
+    says (:func:`passivewalk.study.schema.check_config`: unknown keys, types,
+    ranges), then what it cannot (unknown preset, stop < start, the same
+    parameter on both axes, invalid seed parameters, studies that do not exist).  Grid points whose parameters are invalid are
     not an error: they become rows with status ``invalid_parameters``.
     """
-    if not isinstance(config, Mapping):
-        raise StudyConfigError("config: must be a mapping")
-    check_keys("config", config, CONFIG_SECTIONS)
-    studies = config.get("studies")
-    if not isinstance(studies, Mapping) or not studies:
-        raise StudyConfigError("studies: at least one study is required")
+    check_config(config)
+    studies = config["studies"]
     solver = config.get("solver") or {}
     out = {str(name): parse_study(name, d, solver) for name, d in studies.items()}
     return Plan(out, tuple(reproduce_studies(config, out)), load_basins(config, out),

@@ -13,8 +13,8 @@ from dataclasses import asdict, dataclass
 from typing import Any, Mapping, Sequence
 
 from passivewalk.model.names import STATE_NAMES
-from passivewalk.study._validate import (StudyConfigError, check_keys, check_name, integer,
-                                         number, positive)
+from passivewalk.study._validate import StudyConfigError, finite
+from passivewalk.study.schema import check_definition, default
 from passivewalk.study.dataset import FORMAT_VERSION, config_hash
 
 __all__ = ["RESERVED_BASIN_NAMES", "SLICE_COORDS", "SliceAxis", "BasinSpec", "RaySpec",
@@ -44,12 +44,13 @@ class SliceAxis:
                 "count": self.count}
 
 
-def _spec_from_dict(d: Mapping[str, Any], parse):
+def _spec_from_dict(d: Mapping[str, Any], parse, definition: str):
     """A basin/ray spec back from its ``to_dict`` (as passed to a job), re-validated."""
     d = dict(d)
     name = d.pop("name")
     if d.get("conv_tol") is None:
         d.pop("conv_tol", None)
+    check_definition(definition, d, f"{definition}.{name}")
     return parse(name, d, {d["study"]})
 
 
@@ -69,7 +70,7 @@ class BasinSpec:
     study: str
     a: SliceAxis
     b: SliceAxis
-    n_steps: int = 80
+    n_steps: int = default("basin", "n_steps")
     conv_tol: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
@@ -78,65 +79,47 @@ class BasinSpec:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "BasinSpec":
-        return _spec_from_dict(d, _parse_basin)
+        return _spec_from_dict(d, _parse_basin, "basin")
 
     @property
     def config_hash(self) -> str:
         return _spec_hash("basin", self.to_dict())
 
 
-def _parse_basin(name: str, d: Mapping[str, Any], studies) -> BasinSpec:
-    where = f"basins.{name}"
-    check_name(where, name, "basin")
-    if name in RESERVED_BASIN_NAMES:
-        raise StudyConfigError(f"{where}: the name {name!r} is reserved "
-                               f"(results/basins/{name}.parquet is the basins' summary)")
-    if not isinstance(d, Mapping):
-        raise StudyConfigError(f"{where}: must be a mapping")
-    check_keys(where, d, ("description", "study", "a", "b", "n_steps", "conv_tol"))
-    study = d.get("study")
+def _study_of(where: str, d: Mapping[str, Any], studies) -> str:
+    study = d["study"]
     if study not in studies:
         raise StudyConfigError(f"{where}.study: {study!r} is not a study; studies: "
                                f"{', '.join(studies)}")
+    return study
+
+
+def _parse_basin(name: str, d: Mapping[str, Any], studies) -> BasinSpec:
+    """A basin slice of a config (valid against the schema); checks what it cannot say."""
+    where = f"basins.{name}"
+    if name in RESERVED_BASIN_NAMES:
+        raise StudyConfigError(f"{where}: the name {name!r} is reserved "
+                               f"(results/basins/{name}.parquet is the basins' summary)")
+    study = _study_of(where, d, studies)
     axes = []
     for key in ("a", "b"):
-        aw = f"{where}.{key}"
-        ax = d.get(key)
-        if not isinstance(ax, Mapping):
-            raise StudyConfigError(f"{aw}: required mapping with coord, start, stop, count")
-        check_keys(aw, ax, ("coord", "start", "stop", "count"))
-        for k in ("coord", "start", "stop", "count"):
-            if k not in ax:
-                raise StudyConfigError(f"{aw}: missing key {k!r}")
-        if ax["coord"] not in SLICE_COORDS:
-            raise StudyConfigError(f"{aw}.coord: {ax['coord']!r} cannot be perturbed; choose "
-                                   f"one of {', '.join(SLICE_COORDS)} (theta_sw is solved "
-                                   "from the section constraint)")
-        start, stop = number(f"{aw}.start", ax["start"]), number(f"{aw}.stop", ax["stop"])
-        count = ax["count"]
-        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-            raise StudyConfigError(f"{aw}.count: must be an integer >= 1, got {count!r}")
+        aw, ax = f"{where}.{key}", d[key]
+        start, stop = finite(f"{aw}.start", ax["start"]), finite(f"{aw}.stop", ax["stop"])
         if stop < start:
             raise StudyConfigError(f"{aw} ({ax['coord']}): stop {stop:g} < start {start:g}")
-        axes.append(SliceAxis(ax["coord"], start, stop, count))
+        axes.append(SliceAxis(ax["coord"], start, stop, ax["count"]))
     if axes[0].coord == axes[1].coord:
         raise StudyConfigError(f"{where}: a and b both perturb {axes[0].coord!r}")
-    n_steps = d.get("n_steps", 80)
-    if isinstance(n_steps, bool) or not isinstance(n_steps, int) or n_steps < 1:
-        raise StudyConfigError(f"{where}.n_steps: must be an integer >= 1, got {n_steps!r}")
     conv_tol = d.get("conv_tol")
     if conv_tol is not None:
-        conv_tol = number(f"{where}.conv_tol", conv_tol)
-        if conv_tol <= 0:
-            raise StudyConfigError(f"{where}.conv_tol: must be > 0, got {conv_tol}")
-    return BasinSpec(name, study, axes[0], axes[1], n_steps, conv_tol)
+        conv_tol = finite(f"{where}.conv_tol", conv_tol)
+    return BasinSpec(name, study, axes[0], axes[1],
+                     d.get("n_steps", default("basin", "n_steps")), conv_tol)
 
 
 def load_basins(config: Mapping[str, Any], studies: Mapping[str, Any]) -> dict[str, BasinSpec]:
     """The config's ``basins`` section (slices of studies' seed gaits), checked."""
     basins = config.get("basins") or {}
-    if not isinstance(basins, Mapping):
-        raise StudyConfigError("basins: must be a mapping of names to slices")
     return {str(n): _parse_basin(n, d, studies) for n, d in basins.items()}
 
 
@@ -152,13 +135,13 @@ class RaySpec:
 
     name: str
     study: str
-    k: int = 64
-    batch_size: int = 32
-    seed: int = 0
-    r_max: float = 0.6
-    n_samples: int = 24
-    n_bisect: int = 6
-    n_steps: int = 80
+    k: int = default("rays", "k")
+    batch_size: int = default("rays", "batch_size")
+    seed: int = default("rays", "seed")
+    r_max: float = default("rays", "r_max")
+    n_samples: int = default("rays", "n_samples")
+    n_bisect: int = default("rays", "n_bisect")
+    n_steps: int = default("rays", "n_steps")
     conv_tol: float | None = None
 
     @property
@@ -178,7 +161,7 @@ class RaySpec:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "RaySpec":
-        return _spec_from_dict(d, _parse_rays)
+        return _spec_from_dict(d, _parse_rays, "rays")
 
     @property
     def config_hash(self) -> str:
@@ -186,40 +169,30 @@ class RaySpec:
 
 
 def _parse_rays(name: str, d: Mapping[str, Any], studies) -> RaySpec:
+    """A ray set of a config (valid against the schema); checks what it cannot say.
+    The batch size defaults to min(k, the schema's default)."""
     where = f"rays.{name}"
-    check_name(where, name, "ray-set")
-    if not isinstance(d, Mapping):
-        raise StudyConfigError(f"{where}: must be a mapping")
-    check_keys(where, d, ("description", "study", "k", "batch_size", "seed", "r_max",
-                           "n_samples", "n_bisect", "n_steps", "conv_tol"))
-    if d.get("study") not in studies:
-        raise StudyConfigError(f"{where}.study: {d.get('study')!r} is not a study; studies: "
-                               f"{', '.join(studies)}")
-    dflt = RaySpec(name, d["study"])
-    k = integer(f"{where}.k", d.get("k", dflt.k), 1)
-    batch_size = integer(f"{where}.batch_size", d.get("batch_size", min(k, dflt.batch_size)), 1)
-    seed = integer(f"{where}.seed", d.get("seed", dflt.seed), 0)
-    r_max = positive(f"{where}.r_max", d.get("r_max", dflt.r_max))
-    n_samples = integer(f"{where}.n_samples", d.get("n_samples", dflt.n_samples), 1)
-    n_bisect = integer(f"{where}.n_bisect", d.get("n_bisect", dflt.n_bisect), 0)
-    n_steps = integer(f"{where}.n_steps", d.get("n_steps", dflt.n_steps), 1)
+    study = _study_of(where, d, studies)
+    k = d.get("k", default("rays", "k"))
+    v = {f: d.get(f, default("rays", f))
+         for f in ("seed", "r_max", "n_samples", "n_bisect", "n_steps")}
     conv_tol = d.get("conv_tol")
-    if conv_tol is not None:
-        conv_tol = positive(f"{where}.conv_tol", conv_tol)
-    return RaySpec(name, d["study"], k, batch_size, seed, r_max, n_samples, n_bisect, n_steps,
-                   conv_tol)
+    return RaySpec(name, study, k, d.get("batch_size", min(k, default("rays", "batch_size"))),
+                   v["seed"], finite(f"{where}.r_max", v["r_max"]), v["n_samples"],
+                   v["n_bisect"], v["n_steps"],
+                   None if conv_tol is None else finite(f"{where}.conv_tol", conv_tol))
 
 
 def load_rays(config: Mapping[str, Any], studies: Mapping[str, Any]) -> dict[str, RaySpec]:
     """The config's ``rays`` section (basin radii of studies' seed gaits), checked."""
     rays = config.get("rays") or {}
-    if not isinstance(rays, Mapping):
-        raise StudyConfigError("rays: must be a mapping of names to ray sets")
     return {str(n): _parse_rays(n, d, studies) for n, d in rays.items()}
 
 
-#: Perturbations of the default decay figure (``gaits.<study>.decay.perturbations``).
-DEFAULT_DECAY = ((("psi", 0.002),), (("theta_st", 0.01),), (("dphi", 0.01),))
+#: Perturbations of the default decay figure (``gaits.<study>.decay.perturbations``,
+#: the schema's default): each a sorted tuple of (coordinate, delta) pairs.
+DEFAULT_DECAY = tuple(tuple(sorted((str(c), float(v)) for c, v in p.items()))
+                      for p in default("gait", "decay", "perturbations"))
 
 
 @dataclass(frozen=True)
@@ -231,11 +204,11 @@ class GaitFigures:
     ``animation_steps`` steps at ``fps`` frames per second (one step per second)."""
 
     study: str
-    steps: int = 2
-    decay_steps: int = 60
+    steps: int = default("gait", "steps")
+    decay_steps: int = default("gait", "decay", "n_steps")
     perturbations: tuple[tuple[tuple[str, float], ...], ...] = DEFAULT_DECAY
-    animation_steps: int = 6
-    fps: int = 15
+    animation_steps: int = default("gait", "animation", "steps")
+    fps: int = default("gait", "animation", "fps")
 
     def to_dict(self) -> dict[str, Any]:
         return {"study": self.study, "steps": self.steps, "decay_steps": self.decay_steps,
@@ -256,53 +229,26 @@ class GaitFigures:
 
 
 def _parse_gait(name: str, d: Any, studies) -> GaitFigures:
+    """The gait figures of a config (valid against the schema); the key must be a study."""
     where = f"gaits.{name}"
     if name not in studies:
         raise StudyConfigError(f"{where}: {name!r} is not a study; studies: "
                                f"{', '.join(studies)}")
-    d = {} if d is None else d
-    if not isinstance(d, Mapping):
-        raise StudyConfigError(f"{where}: must be a mapping (or empty for the defaults)")
-    check_keys(where, d, ("steps", "decay", "animation"))
-    dflt = GaitFigures(name)
-    steps = integer(f"{where}.steps", d.get("steps", dflt.steps), 1)
-    decay = d.get("decay") or {}
-    if not isinstance(decay, Mapping):
-        raise StudyConfigError(f"{where}.decay: must be a mapping with n_steps, perturbations")
-    check_keys(f"{where}.decay", decay, ("n_steps", "perturbations"))
-    decay_steps = integer(f"{where}.decay.n_steps", decay.get("n_steps", dflt.decay_steps), 1)
+    d = d or {}
+    decay, anim = d.get("decay") or {}, d.get("animation") or {}
     perts = decay.get("perturbations")
-    if perts is None:
-        perturbations = dflt.perturbations
-    else:
-        if isinstance(perts, (str, Mapping)) or not isinstance(perts, Sequence) or not perts:
-            raise StudyConfigError(f"{where}.decay.perturbations: must be a non-empty list of "
-                                   "mappings COORD: DELTA")
-        out = []
-        for i, pert in enumerate(perts):
-            pw = f"{where}.decay.perturbations[{i}]"
-            if not isinstance(pert, Mapping) or not pert:
-                raise StudyConfigError(f"{pw}: must be a non-empty mapping COORD: DELTA")
-            for c in pert:
-                if c not in SLICE_COORDS:
-                    raise StudyConfigError(f"{pw}: {c!r} cannot be perturbed; choose from "
-                                           f"{', '.join(SLICE_COORDS)}")
-            out.append(tuple(sorted((c, number(f"{pw}.{c}", v)) for c, v in pert.items())))
-        perturbations = tuple(out)
-    anim = d.get("animation") or {}
-    if not isinstance(anim, Mapping):
-        raise StudyConfigError(f"{where}.animation: must be a mapping with steps, fps")
-    check_keys(f"{where}.animation", anim, ("steps", "fps"))
-    a_steps = integer(f"{where}.animation.steps", anim.get("steps", dflt.animation_steps), 1)
-    fps = integer(f"{where}.animation.fps", anim.get("fps", dflt.fps), 1)
-    return GaitFigures(name, steps, decay_steps, perturbations, a_steps, fps)
+    perturbations = DEFAULT_DECAY if perts is None else tuple(
+        tuple(sorted((c, finite(f"{where}.decay.perturbations[{i}].{c}", v))
+                     for c, v in pert.items())) for i, pert in enumerate(perts))
+    return GaitFigures(name, d.get("steps", default("gait", "steps")),
+                       decay.get("n_steps", default("gait", "decay", "n_steps")), perturbations,
+                       anim.get("steps", default("gait", "animation", "steps")),
+                       anim.get("fps", default("gait", "animation", "fps")))
 
 
 def load_gaits(config: Mapping[str, Any],
                studies: Mapping[str, Any]) -> dict[str, GaitFigures]:
     """The config's ``gaits`` section (figures of studies' seed gaits), checked."""
     gaits = config.get("gaits") or {}
-    if not isinstance(gaits, Mapping):
-        raise StudyConfigError("gaits: must be a mapping of study names to figure settings")
     return {str(n): _parse_gait(n, d, studies) for n, d in gaits.items()}
 

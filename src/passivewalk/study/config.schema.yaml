@@ -4,7 +4,10 @@ description: >
   Studies of period-one gaits of the Coleman et al. (2001) 3D walker: a seed gait
   and an optional 2-D grid over two of the 13 non-dimensional parameters.
   Unknown keys and wrong types are errors.  Checks JSON Schema cannot express
-  (unknown preset, stop < start, ...) are made by passivewalk.study.load_studies.
+  (unknown preset, stop < start, ...) are made by passivewalk.study.plan.load_plan.
+  The one source of the config's keys, types, ranges and defaults: the plan's
+  dataclasses read their defaults from here (passivewalk.study.schema.default),
+  and a subschema's x-error gives the message of a failed check.
 type: object
 additionalProperties: false
 required: [studies]
@@ -14,8 +17,7 @@ properties:
   studies:
     type: object
     minProperties: 1
-    propertyNames:
-      pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    propertyNames: {$ref: "#/$defs/name"}
     additionalProperties:
       $ref: "#/$defs/study"
   reproduce:
@@ -31,33 +33,44 @@ properties:
   basins:
     description: basin slices of studies' seed gaits
     type: object
-    propertyNames:
-      pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    propertyNames: {$ref: "#/$defs/name"}
     additionalProperties:
       $ref: "#/$defs/basin"
   rays:
     description: basin radii of studies' seed gaits along random rays, in batches (one job each)
     type: object
-    propertyNames:
-      pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    propertyNames: {$ref: "#/$defs/name"}
     additionalProperties:
       $ref: "#/$defs/rays"
   gaits:
     description: "figures of studies' seed gaits (key: a study name): Fig. 2, eigenvalues, decay, animation"
     type: object
-    propertyNames:
-      pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    propertyNames: {$ref: "#/$defs/name"}
     additionalProperties:
       $ref: "#/$defs/gait"
 
 $defs:
+  name:
+    type: string
+    pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    x-error:
+      pattern: "name {value!r}: names must start with a letter and contain only letters, digits, '_' and '-'"
   param:
     enum: [alpha, W, R1, R2, Xcm, Ycm, Zcm, Ixx, Iyy, Izz, Ixy, Ixz, Iyz]
+    x-error:
+      enum: "unknown parameter {value!r}; known: {known}"
+  coord:
+    description: a state coordinate of q* (theta_sw is solved from the section)
+    enum: [phi, psi, theta_st, dphi, dpsi, dtheta_st, dtheta_sw]
+    x-error:
+      enum: "{value!r} cannot be perturbed; choose one of {known} (theta_sw is solved from the section constraint)"
   positive:
     type: number
     exclusiveMinimum: 0
   solver:
-    description: tolerances (defaults are passivewalk.study.SolverSettings')
+    description: >
+      tolerances; the step-map options (rtol ... ground_tol) default to those of
+      passivewalk.solvers.stepmap.Options
     type: object
     additionalProperties: false
     properties:
@@ -67,12 +80,13 @@ $defs:
       max_steps: {type: integer, minimum: 1}
       hip_min: {$ref: "#/$defs/positive"}
       ground_tol: {type: number, minimum: 0}
-      newton_tol: {$ref: "#/$defs/positive"}
-      max_rel_step: {$ref: "#/$defs/positive"}
-      min_ds: {$ref: "#/$defs/positive"}
+      newton_tol: {$ref: "#/$defs/positive", default: 1.0e-12}
+      max_rel_step: {$ref: "#/$defs/positive", default: 0.02}
+      min_ds: {$ref: "#/$defs/positive", default: 1.0e-4}
       allow_scuff:
         description: follow gaits past a mid-swing scuff (min_clearance < 0, not stable)
         type: boolean
+        default: true
   axis:
     type: object
     additionalProperties: false
@@ -81,7 +95,7 @@ $defs:
       param: {$ref: "#/$defs/param"}
       start: {type: number}
       stop: {type: number}
-      count: {type: integer, minimum: 1}
+      count: {type: integer, minimum: 1, x-error: {minimum: "must be >= 1, got {value}"}}
   study:
     type: object
     additionalProperties: false
@@ -105,6 +119,9 @@ $defs:
         minItems: 2
         maxItems: 2
         items: {$ref: "#/$defs/axis"}
+        x-error:
+          minItems: "must list exactly two axes (param, start, stop, count)"
+          maxItems: "must list exactly two axes (param, start, stop, count)"
       solver:
         $ref: "#/$defs/solver"
   slice_axis:
@@ -112,9 +129,7 @@ $defs:
     additionalProperties: false
     required: [coord, start, stop, count]
     properties:
-      coord:
-        description: a state coordinate of q* (theta_sw is solved from the section)
-        enum: [phi, psi, theta_st, dphi, dpsi, dtheta_st, dtheta_sw]
+      coord: {$ref: "#/$defs/coord"}
       start: {type: number}
       stop: {type: number}
       count: {type: integer, minimum: 1}
@@ -127,8 +142,10 @@ $defs:
       study: {type: string}
       a: {$ref: "#/$defs/slice_axis"}
       b: {$ref: "#/$defs/slice_axis"}
-      n_steps: {type: integer, minimum: 1}
-      conv_tol: {$ref: "#/$defs/positive"}
+      n_steps: {description: steps iterated per cell, type: integer, minimum: 1, default: 80}
+      conv_tol:
+        description: "max-norm distance to q* counted as converged (default: the gait's own)"
+        $ref: "#/$defs/positive"
   rays:
     type: object
     additionalProperties: false
@@ -136,24 +153,32 @@ $defs:
     properties:
       description: {type: string}
       study: {type: string}
-      k: {description: rays in all, type: integer, minimum: 1}
-      batch_size: {description: "rays per job (default min(k, 32))", type: integer, minimum: 1}
-      seed: {description: "directions from numpy.random.default_rng(seed)", type: integer, minimum: 0}
-      r_max: {$ref: "#/$defs/positive"}
-      n_samples: {type: integer, minimum: 1}
-      n_bisect: {type: integer, minimum: 0}
-      n_steps: {type: integer, minimum: 1}
+      k: {description: rays in all, type: integer, minimum: 1, default: 64}
+      batch_size:
+        description: "rays per job (default: min(k, this default))"
+        type: integer
+        minimum: 1
+        default: 32
+      seed:
+        description: "directions from numpy.random.default_rng(seed)"
+        type: integer
+        minimum: 0
+        default: 0
+      r_max: {$ref: "#/$defs/positive", default: 0.6}
+      n_samples: {type: integer, minimum: 1, default: 24}
+      n_bisect: {type: integer, minimum: 0, default: 6}
+      n_steps: {type: integer, minimum: 1, default: 80}
       conv_tol: {$ref: "#/$defs/positive"}
   gait:
     type: [object, "null"]
     additionalProperties: false
     properties:
-      steps: {description: "steps drawn in Fig. 2 (default 2)", type: integer, minimum: 1}
+      steps: {description: steps drawn in Fig. 2, type: integer, minimum: 1, default: 2}
       decay:
         type: object
         additionalProperties: false
         properties:
-          n_steps: {type: integer, minimum: 1}
+          n_steps: {type: integer, minimum: 1, default: 60}
           perturbations:
             description: "each a mapping COORD: DELTA added to q* (then put back on the section)"
             type: array
@@ -161,12 +186,12 @@ $defs:
             items:
               type: object
               minProperties: 1
-              propertyNames:
-                enum: [phi, psi, theta_st, dphi, dpsi, dtheta_st, dtheta_sw]
+              propertyNames: {$ref: "#/$defs/coord"}
               additionalProperties: {type: number}
+            default: [{psi: 0.002}, {theta_st: 0.01}, {dphi: 0.01}]
       animation:
         type: object
         additionalProperties: false
         properties:
-          steps: {type: integer, minimum: 1}
-          fps: {type: integer, minimum: 1}
+          steps: {type: integer, minimum: 1, default: 6}
+          fps: {type: integer, minimum: 1, default: 15}

@@ -1,0 +1,106 @@
+"""The config schema: the one source of the config's keys, types, ranges and defaults.
+
+``config.schema.yaml`` (beside this module, package data) is a JSON schema.
+The workflow validates its config against it (``snakemake.utils.validate``);
+:func:`check_config` validates the same way and turns the first error into a
+:class:`~passivewalk.study._validate.StudyConfigError` whose message names the
+key (``studies.tiny.grid[0].count: must be >= 1, got 0``; a subschema's
+``x-error`` mapping gives the message of a validator where the generic one
+would be unclear).  The dataclasses of the plan read their defaults from the
+schema (:func:`default`), so a default is written once.  What a schema cannot
+say -- a preset exists, stop >= start, finite numbers, valid seed parameters,
+the studies a probe names -- is checked in Python by the parsers.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+from jsonschema import Draft202012Validator
+
+from passivewalk.study._validate import StudyConfigError
+
+__all__ = ["SCHEMA_PATH", "schema", "default", "check_config", "check_definition"]
+
+#: The schema file (package data).
+SCHEMA_PATH = Path(__file__).resolve().parent / "config.schema.yaml"
+
+_TYPES = {"integer": "an integer", "number": "a number", "string": "a string",
+          "object": "a mapping", "array": "a list", "boolean": "true or false",
+          "null": "empty"}
+
+
+@functools.lru_cache(maxsize=1)
+def schema() -> dict[str, Any]:
+    """The schema as a dict."""
+    return yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
+
+
+def default(definition: str, *keys: str) -> Any:
+    """The ``default`` of ``$defs.<definition>.properties.<key>...`` (nested objects by
+    several keys); a KeyError if the schema gives none."""
+    node = schema()["$defs"][definition]
+    for k in keys:
+        node = node["properties"][k]
+    return node["default"]
+
+
+def _where(path) -> str:
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out or "config"
+
+
+def _type_words(t) -> str:
+    return " or ".join(_TYPES.get(x, x) for x in ([t] if isinstance(t, str) else t))
+
+
+def _message(e) -> str:
+    where, v, s, kind = _where(e.absolute_path), e.instance, e.schema, e.validator
+    custom = (s.get("x-error") or {}).get(kind) if isinstance(s, Mapping) else None
+    if custom:
+        return f"{where}: " + custom.format(value=v, known=", ".join(map(str, s.get("enum", []))))
+    if kind == "additionalProperties":
+        allowed = list(s.get("properties", {}))
+        extra = sorted(set(v) - set(allowed))
+        return f"{where}: unknown key {extra[0]!r} (allowed: {', '.join(allowed)})"
+    if kind == "required":
+        missing = [k for k in e.validator_value if k not in v]
+        return f"{where}: missing key {missing[0]!r}"
+    if kind == "type":
+        return f"{where}: must be {_type_words(e.validator_value)}, got {v!r}"
+    if kind == "minimum":
+        words = "an integer >= " if s.get("type") == "integer" else ">= "
+        return f"{where}: must be {words}{e.validator_value}, got {v!r}"
+    if kind == "exclusiveMinimum":
+        return f"{where}: must be > {e.validator_value}, got {v!r}"
+    if kind == "enum":
+        return f"{where}: {v!r} is not one of {', '.join(map(str, e.validator_value))}"
+    return f"{where}: {e.message}"
+
+
+def _check(sch: Mapping[str, Any], value: Any, prefix: str = "") -> None:
+    errors = list(Draft202012Validator(sch).iter_errors(value))
+    if errors:
+        e = min(errors, key=lambda e: (len(e.absolute_path), _where(e.absolute_path)))
+        msg = _message(e)
+        if prefix:
+            msg = prefix + (msg[len("config"):] if msg.startswith("config:") else
+                            ("." if not msg.startswith("[") else "") + msg)
+        raise StudyConfigError(msg)
+
+
+def check_config(config: Any) -> None:
+    """Validate ``config`` against the schema (nothing is filled in); raise
+    :class:`StudyConfigError` naming the first offending key."""
+    _check(schema(), config)
+
+
+def check_definition(definition: str, value: Any, where: str) -> None:
+    """Validate ``value`` against ``$defs.<definition>`` (e.g. a study's dict as a job
+    receives it); errors are named from ``where``."""
+    _check({"$ref": f"#/$defs/{definition}", "$defs": schema()["$defs"]}, value, where)
