@@ -10,7 +10,7 @@ checked here (the study exists, the coordinates differ, stop >= start).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any, ClassVar, Mapping, Sequence
 
 from passivewalk.model.names import STATE_NAMES
 from passivewalk.study._validate import StudyConfigError, finite
@@ -44,28 +44,36 @@ class SliceAxis:
                 "count": self.count}
 
 
-def _spec_from_dict(d: Mapping[str, Any], parse, definition: str):
-    """A basin/ray spec back from its ``to_dict`` (as passed to a job), re-validated."""
-    d = dict(d)
-    name = d.pop("name")
-    if d.get("conv_tol") is None:
-        d.pop("conv_tol", None)
-    check_definition(definition, d, f"{definition}.{name}")
-    return parse(name, d, {d["study"]})
+class _Spec:
+    """``from_dict`` (a spec back from its ``to_dict``, as passed to a job, re-validated
+    against the schema's ``$defs.<KIND>``) and ``config_hash`` of a probe's spec."""
 
+    KIND: ClassVar[str]
 
-def _spec_hash(kind: str, spec: dict) -> str:
-    return config_hash({kind: spec, "format_version": FORMAT_VERSION})
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]):
+        d = dict(d)
+        name = d.pop("name")
+        if d.get("conv_tol") is None:
+            d.pop("conv_tol", None)
+        check_definition(cls.KIND, d, f"{cls.KIND}.{name}")
+        return _PARSERS[cls.KIND](name, d, {d["study"]})
+
+    @property
+    def config_hash(self) -> str:
+        """sha256 of the spec and the dataset format: equal hashes, same computation."""
+        return config_hash({self.KIND: self.to_dict(), "format_version": FORMAT_VERSION})
 
 
 @dataclass(frozen=True)
-class BasinSpec:
+class BasinSpec(_Spec):
     """A basin slice of a study's seed gait over two state coordinates.
 
     n_steps : steps iterated per cell.  conv_tol : max-norm distance to q* that
     counts as converged (None: :func:`passivewalk.analyses.basin.default_conv_tol`).
     """
 
+    KIND: ClassVar[str] = "basin"
     name: str
     study: str
     a: SliceAxis
@@ -77,13 +85,6 @@ class BasinSpec:
         return {"name": self.name, "study": self.study, "a": self.a.as_dict(),
                 "b": self.b.as_dict(), "n_steps": self.n_steps, "conv_tol": self.conv_tol}
 
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "BasinSpec":
-        return _spec_from_dict(d, _parse_basin, "basin")
-
-    @property
-    def config_hash(self) -> str:
-        return _spec_hash("basin", self.to_dict())
 
 
 def _study_of(where: str, d: Mapping[str, Any], studies) -> str:
@@ -124,7 +125,7 @@ def load_basins(config: Mapping[str, Any], studies: Mapping[str, Any]) -> dict[s
 
 
 @dataclass(frozen=True)
-class RaySpec:
+class RaySpec(_Spec):
     """Basin radii of a study's seed gait along ``k`` random rays
     (:func:`passivewalk.analyses.basin.ray_radii`), computed in batches of ``batch_size``
     rays, one job each: batch i holds rays i*batch_size ... (ray_offset =
@@ -133,6 +134,7 @@ class RaySpec:
     conv_tol: as in ``ray_radii`` (conv_tol None: the gait's default tolerance).
     """
 
+    KIND: ClassVar[str] = "rays"
     name: str
     study: str
     k: int = default("rays", "k")
@@ -159,13 +161,6 @@ class RaySpec:
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "RaySpec":
-        return _spec_from_dict(d, _parse_rays, "rays")
-
-    @property
-    def config_hash(self) -> str:
-        return _spec_hash("rays", self.to_dict())
 
 
 def _parse_rays(name: str, d: Mapping[str, Any], studies) -> RaySpec:
@@ -181,6 +176,9 @@ def _parse_rays(name: str, d: Mapping[str, Any], studies) -> RaySpec:
                    v["seed"], finite(f"{where}.r_max", v["r_max"]), v["n_samples"],
                    v["n_bisect"], v["n_steps"],
                    None if conv_tol is None else finite(f"{where}.conv_tol", conv_tol))
+
+
+_PARSERS = {"basin": _parse_basin, "rays": _parse_rays}
 
 
 def load_rays(config: Mapping[str, Any], studies: Mapping[str, Any]) -> dict[str, RaySpec]:

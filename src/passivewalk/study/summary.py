@@ -36,6 +36,19 @@ def _summary_schema() -> pa.Schema:
 SUMMARY_SCHEMA = _summary_schema()
 
 
+#: Radius statistics of a ray set's summary that the summary table keeps.
+RAY_STATS = ("converged_fraction", "radius_min", "radius_q10", "radius_q25", "radius_median",
+             "radius_mean", "radius_q75", "radius_q90", "radius_max", "radius_maxnorm_min",
+             "n_censored", "n_not_star_shaped", "n_no_gait")
+
+
+def _row(kind: str, name: str, path, md, config_hash: str, description: str,
+         **columns: Any) -> dict[str, Any]:
+    return {"kind": kind, "name": name, "study": md["study"], "source": str(path),
+            "config_hash": config_hash, "description": description, **columns,
+            "conv_tol": md["settings"].get("conv_tol"), "n_steps": md["settings"].get("n_steps")}
+
+
 def basin_summary_rows(slices: Sequence[str], rays: Sequence[str]) -> list[dict[str, Any]]:
     """One row per basin slice (``kind`` slice: outcome counts, converged fraction,
     steps to converge) and per ray set (``kind`` rays: radius statistics, censored
@@ -47,37 +60,22 @@ def basin_summary_rows(slices: Sequence[str], rays: Sequence[str]) -> list[dict[
         s = finite_or_none(slice_summary(table.to_pandas()))
         b = md["basin"]
         a_, b_ = b["a"], b["b"]
-        rows.append({
-            "kind": "slice", "name": b["name"], "study": md["study"], "source": str(path),
-            "config_hash": md["basin_hash"],
-            "description": f"{a_['coord']} × {b_['coord']}: {a_['count']} × {b_['count']} "
-                           f"cells, Δ{a_['coord']} in [{a_['start']:g}, {a_['stop']:g}], "
-                           f"Δ{b_['coord']} in [{b_['start']:g}, {b_['stop']:g}]",
-            "n": s["n_cells"], "n_converged": s["n_converged"], "n_walking": s["n_walking"],
-            "n_fell": s["n_fell"], "n_invalid": s["n_invalid"],
-            "converged_fraction": s["converged_fraction"],
-            "converged_fraction_valid": s["converged_fraction_valid"],
-            "steps_median": s["steps_median"], "steps_max": s["steps_max"],
-            "fell_by_status": canonical_json(s["fell_by_status"]),
-            "conv_tol": md["settings"].get("conv_tol"), "n_steps": md["settings"].get("n_steps"),
-        })
+        rows.append(_row("slice", b["name"], path, md, md["basin_hash"],
+                         f"{a_['coord']} × {b_['coord']}: {a_['count']} × {b_['count']} "
+                         f"cells, Δ{a_['coord']} in [{a_['start']:g}, {a_['stop']:g}], "
+                         f"Δ{b_['coord']} in [{b_['start']:g}, {b_['stop']:g}]",
+                         n=s["n_cells"], fell_by_status=canonical_json(s["fell_by_status"]),
+                         **{k: s[k] for k in ("n_converged", "n_walking", "n_fell", "n_invalid",
+                                              "converged_fraction", "converged_fraction_valid",
+                                              "steps_median", "steps_max")}))
     for path in rays:
-        table = read_table(path)
-        md = read_metadata(table)
+        md = read_metadata(read_table(path))
         s, r = md["summary"], md["rays"]
-        rows.append({
-            "kind": "rays", "name": r["name"], "study": md["study"], "source": str(path),
-            "config_hash": md["rays_hash"],
-            "description": f"{r['k']} random rays (seed {r['seed']}, "
-                           f"{RaySpec.from_dict(r).n_batches} batches), "
-                           f"{r['n_samples']} samples up to r_max={r['r_max']:g}, "
-                           f"{r['n_bisect']} bisections",
-            "n": s["n_rays"], "converged_fraction": s.get("converged_fraction"),
-            **{k: s.get(k) for k in ("radius_min", "radius_q10", "radius_q25", "radius_median",
-                                     "radius_mean", "radius_q75", "radius_q90", "radius_max",
-                                     "radius_maxnorm_min", "n_censored", "n_not_star_shaped",
-                                     "n_no_gait")},
-            "bounded_by": canonical_json(s.get("bounded_by", {})),
-            "conv_tol": md["settings"].get("conv_tol"), "n_steps": md["settings"].get("n_steps"),
-        })
+        rows.append(_row("rays", r["name"], path, md, md["rays_hash"],
+                         f"{r['k']} random rays (seed {r['seed']}, "
+                         f"{RaySpec.from_dict(r).n_batches} batches), "
+                         f"{r['n_samples']} samples up to r_max={r['r_max']:g}, "
+                         f"{r['n_bisect']} bisections",
+                         n=s["n_rays"], bounded_by=canonical_json(s.get("bounded_by", {})),
+                         **{k: s.get(k) for k in RAY_STATS}))
     return rows
