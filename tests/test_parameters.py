@@ -38,9 +38,10 @@ def test_non_finite_rejected(base, name, bad):
     ({"alpha": math.pi / 2}, "alpha"),
     ({"alpha": -2.0}, "alpha"),
     ({"W": -0.1}, "parameter W"),
-    ({"R1": 1.0}, "parameter R1"),
-    ({"R1": -0.01}, "parameter R1"),
-    ({"R2": 0.05}, "R2.*not supported"),
+    ({"R1": 1.0}, "R1 \\+ R2 < 1"),
+    ({"R1": 0.6, "R2": 0.4}, "R1 \\+ R2 < 1"),
+    ({"R1": -0.01}, "parameter R1: .* >= 0"),
+    ({"R2": -1e-9}, "parameter R2: .* >= 0"),
     ({"Ixx": -0.1}, "not positive definite"),
     ({"Iyz": 0.2}, "not positive definite"),
     ({"Iyy": 0.5}, "triangle inequality"),
@@ -78,3 +79,10 @@ def test_frozen_and_roundtrip(base):
     with pytest.raises(Exception):
         base.alpha = 0.1  # type: ignore[misc]
     assert Parameters.from_array(base.as_array()) == base
+
+
+@pytest.mark.parametrize("changes", [{"R2": 0.05}, {"R1": 0.0, "R2": 0.1},
+                                     {"R1": 0.0, "R2": 0.0}, {"W": 0.0}])
+def test_foot_shapes_accepted(base, changes):
+    """Toroidal, sphere and point feet, and zero hip width, are valid walkers."""
+    assert base.replace(**changes).as_dict().items() >= changes.items()

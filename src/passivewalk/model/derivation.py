@@ -11,9 +11,16 @@ quantity is non-dimensional (leg mass 1, leg length 1, g = 1).
 Derivation (Kane's method in matrix form)
 -----------------------------------------
 Generalized coordinates q = (phi, psi, theta_st, theta_sw); generalized speeds
-u = dq/dt.  The rolling constraint is built into the velocities: the stance
-disc centre C_A moves with v_CA = w_A x (R1 uhat), uhat = Rz(phi) Rx(psi) e_z,
-so every velocity is v = J(q) u with J the partial velocities.  Kane's
+u = dq/dt.  The rolling constraint is built into the velocities: the centre C_A
+of the stance torus's tube-centre circle (radius R1, tube radius R2; R2 = 0 is
+the disc, R1 = 0 the sphere, R1 = R2 = 0 the point foot) sits at
+C_A - P_A = R2 n + R1 uhat above the contact P_A, with n = e_z the slope normal
+and uhat = (n - (a.n) a) / |n - (a.n) a| the unit vector in the foot's plane
+closest to n.  With the hinge axis a = Rz(phi) Rx(psi) e_y, uhat is exactly
+Rz(phi) Rx(psi) e_z and |n - (a.n) a| = cos(psi), so no division (and no
+singular derivative at R1 = 0) appears.  The contact material point is at rest,
+so v_CA = w_A x (C_A - P_A), and every velocity is v = J(q) u with J the
+partial velocities.  Kane's
 equations sum_i J_i^T (F_i - m a_i) = 0 with a_i = J_i du/dt + (dJ_i/dt) u give
 M(q) du/dt = F(q, u):
 
@@ -62,7 +69,7 @@ def derive():
     u = sp.symbols("u0:4")          # their rates
     ud = sp.symbols("ud0:4")        # their second derivatives (for the contact force)
     P = sp.symbols(PARAM_NAMES)
-    alpha, W, R1, _R2, Xcm, Ycm, Zcm, Ixx, Iyy, Izz, Ixy, Ixz, Iyz = P
+    alpha, W, R1, R2, Xcm, Ycm, Zcm, Ixx, Iyy, Izz, Ixy, Ixz, Iyz = P
     phi, psi, th_st, th_sw = q
     ex, ey, ez = sp.eye(3)[:, 0], sp.eye(3)[:, 1], sp.eye(3)[:, 2]
 
@@ -71,18 +78,21 @@ def derive():
     RA = E * Ry(th_st)
     RB = RA * Ry(th_sw - sp.pi)
     a = E * ey                                   # hinge axis (= RA e_y = RB e_y)
-    uhat = E * ez                                # disc centre direction from the contact
+    # (n - (a.n) a) / |n - (a.n) a| with n = e_z: E e_z exactly (|.| = cos(psi) > 0).
+    uhat = E * ez
+    n = ez
 
     # Positions relative to the stance contact point P_A (origin of this frame).
-    CA = R1 * uhat
-    OA = CA - RA * sp.Matrix([0, 0, R1])
+    # C: centre of the torus's tube-centre circle, body point (0, 0, R1 + R2).
+    CA = R2 * n + R1 * uhat
+    OA = CA - RA * sp.Matrix([0, 0, R1 + R2])
     GA = OA + RA * sp.Matrix([Xcm, Ycm, Zcm])
     HA = OA + RA * ez
     HB = HA - W * a
     OB = HB - RB * ez
     GB = OB + RB * sp.Matrix([Xcm, -Ycm, Zcm])
-    CB = OB + RB * sp.Matrix([0, 0, R1])
-    PB = CB - R1 * uhat                          # lowest point of B's disc (same plane normal a)
+    CB = OB + RB * sp.Matrix([0, 0, R1 + R2])
+    PB = CB - R1 * uhat - R2 * n                 # lowest point of B's torus (same plane normal a)
 
     # Angular velocities: world frame and body frames.
     wA = ez * u[0] + Rz(phi) * ex * u[1] + E * ey * u[2]

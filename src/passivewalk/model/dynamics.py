@@ -266,9 +266,11 @@ def normal_force(x, xdot, p):
 
 @jit
 def hip_height(x, p):
-    """Height of the stance hip above the slope: cos(psi) (R1 + (1 - R1) cos(theta_st))."""
+    """Height of the stance hip above the slope:
+    R2 + cos(psi) (R1 + (1 - R1 - R2) cos(theta_st)) (torus centre R2 + R1 cos(psi) high)."""
     R1 = p[2]
-    return np.cos(x[1]) * (R1 + (1.0 - R1) * np.cos(x[2]))
+    R2 = p[3]
+    return R2 + np.cos(x[1]) * (R1 + (1.0 - R1 - R2) * np.cos(x[2]))
 
 
 @jit

@@ -40,7 +40,10 @@ class Parameters:
 
     alpha : slope angle (rad), walker goes downhill in +x.
     W : hip width (distance between the legs' hip points along the hinge).
-    R1 : disc-foot radius.  R2 : torus tube radius; only 0 is supported.
+    R1, R2 : toroidal foot (MODEL.md): radius of the tube-centre circle (in the
+        leg's x-z plane, centred at body point (0, 0, R1 + R2)) and tube radius.
+        Allowed: R1 >= 0, R2 >= 0, R1 + R2 < 1.  R2 = 0 is the paper's disc foot,
+        R1 = 0 a sphere foot of radius R2, R1 = R2 = 0 a point foot.
     Xcm, Ycm, Zcm : left leg's centre of mass in its body frame.
     Ixx ... Iyz : left leg's inertia tensor about its centre of mass, body axes
         (tensor components: off-diagonals are minus the products of inertia).
@@ -76,12 +79,16 @@ class Parameters:
             raise ParameterError(f"parameter alpha: |alpha| must be < pi/2, got {self.alpha}")
         if self.W < 0:
             raise ParameterError(f"parameter W: hip width must be >= 0, got {self.W}")
-        if not 0 <= self.R1 < 1:
-            raise ParameterError(f"parameter R1: foot radius must be in [0, 1), got {self.R1}")
-        if self.R2 != 0:
+        if self.R1 < 0:
             raise ParameterError(
-                f"parameter R2: toroidal feet (R2 != 0) are not supported, got {self.R2}; "
-                "only disc feet (R2 = 0) are modelled")
+                f"parameter R1: foot radius (tube-centre circle) must be >= 0, got {self.R1}")
+        if self.R2 < 0:
+            raise ParameterError(
+                f"parameter R2: foot tube radius must be >= 0, got {self.R2}")
+        if not self.R1 + self.R2 < 1:
+            raise ParameterError(
+                f"parameters R1, R2: the foot must stay below the hip, R1 + R2 < 1 "
+                f"(leg length), got R1 + R2 = {self.R1 + self.R2}")
         inertia = self.inertia_tensor()
         eig = np.linalg.eigvalsh(inertia)
         if eig[0] <= 0:

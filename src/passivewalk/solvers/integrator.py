@@ -155,6 +155,18 @@ def _dense_eval(Fd, y, s, out, m):
 
 
 @jit
+def _store_dense(Fd, out):
+    """Copy the state part (first 8 columns) of dense coefficients Fd into out (7, 8)."""
+    for r in range(N_DENSE):
+        for i in range(N_STATE):
+            out[r, i] = Fd[r, i]
+
+
+#: Public name of the dense-output evaluation: dense_eval(Fd, y, s, out, m).
+dense_eval = _dense_eval
+
+
+@jit
 def _dense_h(Fd, y, s, p, which):
     x = np.empty(N_STATE)
     _dense_eval(Fd, y, s, x, N_STATE)
@@ -243,7 +255,7 @@ def _all_finite(y):
 
 @jit
 def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
-           y_event, f_event, info, rec_t, rec_y, allow_scuff=False):
+           y_event, f_event, info, rec_t, rec_y, rec_F, allow_scuff=False):
     """Integrate one stance phase from y0 until heelstrike.
 
     Parameters
@@ -259,6 +271,12 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         or the last state reached on failure).
     info : (N_INFO,) output: INFO_* entries.
     rec_t, rec_y : (m,), (m, 8) recording buffers of accepted states (m may be 0).
+    rec_F : (k, 7, 8) dense-output buffer (k may be 0: none recorded).  When k > 0,
+        rec_F[j] holds the 7th-order dense-output coefficients of the step from
+        record j to record j + 1 (evaluate with ``dense_eval(rec_F[j], rec_y[j], s)``,
+        s = (t - rec_t[j]) / (rec_t[j+1] - rec_t[j])); the last step is the polished
+        one that ends exactly at the heelstrike.  Costs 3 extra RHS evaluations
+        per step; mode 0 only.
     allow_scuff : if True, a downward crossing while the swing foot is not ahead of
         the stance leg (theta_sw >= pi) is not an event: the foot passes through the
         ground (min clearance < 0 then records how far) and the step goes on to the
@@ -283,6 +301,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         info[i] = 0.0
     n_rec = 0
     m_rec = rec_t.shape[0]
+    m_dense = rec_F.shape[0] if mode == 0 else 0
     if m_rec > 0:
         rec_t[0] = 0.0
         for i in range(N_STATE):
@@ -355,7 +374,8 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         has_min = gd_prev < 0.0 <= gd_new
         has_max = gd_prev > 0.0 >= gd_new
         s_event = 2.0
-        if crossing or has_min or has_max:
+        have_Fd = crossing or has_min or has_max
+        if have_Fd:
             _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp)
             nfev += N_EXT - N_STAGES - 1
             if has_min:
@@ -400,6 +420,10 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
                 t = t_ev
                 break
             t = t_ev
+            if 0 < n_rec <= m_dense and n_rec < m_rec:
+                _dense_coeffs(mode, y, y_event, f, f_event, dt_used, p, K, Fd, W, tmp)
+                nfev += N_EXT - N_STAGES - 1
+                _store_dense(Fd, rec_F[n_rec - 1])
             mn = normal_force(y_event, f_event, p)
             min_n = min(min_n, mn)
             if not (mn > 0.0):
@@ -408,6 +432,11 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
                 break
             status = STATUS_OK
             break
+        if 0 < n_rec <= m_dense and n_rec < m_rec:
+            if not have_Fd:
+                _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp)
+                nfev += N_EXT - N_STAGES - 1
+            _store_dense(Fd, rec_F[n_rec - 1])
         t += h
         for i in range(n):
             y[i] = y_new[i]

@@ -139,6 +139,16 @@ def _post_impact(y_event, p, x_out, info):
 @jit
 def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, info,
                rec_t, rec_y, allow_scuff=False):
+    """One step map (no Jacobian); records up to len(rec_t) accepted states."""
+    rec_F = np.empty((0, I.N_DENSE, N_STATE))
+    return _step_core_dense(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol,
+                            x_out, info, rec_t, rec_y, rec_F, allow_scuff)
+
+
+@jit
+def _step_core_dense(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, info,
+                     rec_t, rec_y, rec_F, allow_scuff):
+    """``_step_core`` that also records the dense output (``integrator.stance``'s rec_F)."""
     for i in range(N_STEP_INFO):
         info[i] = np.nan
     for i in range(N_STATE):
@@ -149,7 +159,7 @@ def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, 
     y_ev = np.empty(N_STATE)
     f_ev = np.empty(N_STATE)
     st, nrec = I.stance(x0.copy(), p, 0, rtol, atol, t_max, max_steps, hip_min, np.inf,
-                        y_ev, f_ev, info, rec_t, rec_y, allow_scuff)
+                        y_ev, f_ev, info, rec_t, rec_y, rec_F, allow_scuff)
     info[INFO_HIP] = hip_height(y_ev, p)
     if st != I.STATUS_OK:
         for i in range(N_STATE):
@@ -185,8 +195,9 @@ def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_o
     f_ev = np.empty(N_VAR)
     rec_t = np.empty(0)
     rec_y = np.empty((0, N_STATE))
+    rec_F = np.empty((0, I.N_DENSE, N_STATE))
     st, _n = I.stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
-                      y_ev, f_ev, info, rec_t, rec_y, allow_scuff)
+                      y_ev, f_ev, info, rec_t, rec_y, rec_F, allow_scuff)
     info[INFO_HIP] = hip_height(y_ev, p)
     if st != I.STATUS_OK:
         for i in range(N_STATE):
@@ -428,6 +439,13 @@ class Walker:
                             self.options.allow_scuff)
         return _make_result(st, x_out, info, self.options, J if st == I.STATUS_OK else None,
                             ground_tol)
+
+    def gait_metrics(self, x, **kw):
+        """Located contact loads of the step from x (8,): a
+        :class:`~passivewalk.solvers.metrics.GaitMetrics` (min normal force,
+        friction required, heelstrike impulse ratio).  One extra recorded step."""
+        from passivewalk.solvers.metrics import gait_metrics
+        return gait_metrics(self, x, **kw)
 
     def step_many(self, X, *, threads: int | None = None, ground_tol: float | None = None):
         """Step maps of the rows of X (m, 8) in parallel; returns (X_out, status names, info)."""

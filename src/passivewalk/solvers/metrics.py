@@ -1,0 +1,205 @@
+"""Gait metrics located along a stance phase: least normal force, friction required.
+
+One step is re-integrated with the step map's own integrator, recording its
+7th-order dense output (``integrator.stance``'s ``rec_F``).  Along it, the
+normal ground force N(t) and the friction ratio r(t) = |F_t| / N (force
+formulas: ``passivewalk.model.contact``) are sampled at ``n_sample`` + 1
+points per integrator step; every sampled local extremum (endpoints included)
+among the best few is then refined by a bounded Brent minimiser in time to
+``xatol`` = 1e-10 (so the extreme value is located far below 1e-8).  The values
+at the start and at the heelstrike are candidates too.  This costs one extra
+stance integration (~3 more RHS evaluations per step) plus ~1 ms: call it for a
+converged gait, not inside Newton iterations.
+
+The heelstrike's impulse friction ratio is |tangential impulse| / normal
+impulse, with the impulse the change of linear momentum (``heelstrike_impulse``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from passivewalk.model.contact import contact_ratio, friction_ratio, heelstrike_impulse
+from passivewalk.model.dynamics import N_STATE, jit
+from passivewalk.solvers import integrator as I
+
+__all__ = ["GaitMetrics", "gait_metrics", "DenseStance", "XATOL"]
+
+#: Time tolerance of the Brent refinement (non-dimensional time).
+XATOL = 1e-10
+
+
+@dataclass(frozen=True)
+class GaitMetrics:
+    """Contact loads of one step (non-dimensional: forces in m g, impulses in m sqrt(g l)).
+
+    min_normal_force : least normal ground force on the stance foot over the stance
+        phase (located), at time t_min_normal_force.
+    friction_required : largest |tangential| / normal ground force over the stance
+        phase (located), at time t_friction_required: the smallest Coulomb friction
+        coefficient for which the stance foot does not slip.
+    impulse : (3,) ground impulse on the new stance foot at heelstrike (slope axes,
+        pre-impact labelling); normal_impulse = impulse[2].
+    impulse_friction_required : |tangential impulse| / normal impulse.
+    status : the step's status ("ok" or why the metrics are NaN); reason : in words.
+    """
+
+    min_normal_force: float
+    t_min_normal_force: float
+    friction_required: float
+    t_friction_required: float
+    impulse: tuple[float, float, float]
+    impulse_friction_required: float
+    status: str = "ok"
+    reason: str = ""
+
+    @property
+    def normal_impulse(self) -> float:
+        return self.impulse[2]
+
+    @classmethod
+    def failed(cls, status: str, reason: str) -> "GaitMetrics":
+        nan = float("nan")
+        return cls(nan, nan, nan, nan, (nan, nan, nan), nan, status, reason)
+
+    def as_dict(self) -> dict:
+        return {"min_normal_force": self.min_normal_force,
+                "t_min_normal_force": self.t_min_normal_force,
+                "friction_required": self.friction_required,
+                "t_friction_required": self.t_friction_required,
+                "normal_impulse": self.normal_impulse,
+                "impulse_friction_required": self.impulse_friction_required}
+
+
+@jit
+def _dense_contact(Fd, y, s, p):
+    x = np.empty(N_STATE)
+    I.dense_eval(Fd, y, s, x, N_STATE)
+    return contact_ratio(x, p)
+
+
+@jit
+def _sample(rec_t, rec_y, rec_F, n_seg, n_sample, p, T, Nv, Rv):
+    k = 0
+    for j in range(n_seg):
+        h = rec_t[j + 1] - rec_t[j]
+        for i in range(n_sample):
+            s = i / n_sample
+            T[k] = rec_t[j] + s * h
+            Nv[k], Rv[k] = _dense_contact(rec_F[j], rec_y[j], s, p)
+            k += 1
+    # the heelstrike: end of the last segment
+    T[k] = rec_t[n_seg]
+    Nv[k], Rv[k] = _dense_contact(rec_F[n_seg - 1], rec_y[n_seg - 1], 1.0, p)
+
+
+@dataclass(frozen=True)
+class DenseStance:
+    """A stance phase's recorded dense output: x(t) for t in [t[0], t[-1]].
+
+    t : (m + 1,) step boundaries; y : (m + 1, 8) states there; F : (m, 7, 8)
+    dense coefficients of each step (``integrator.dense_eval``); p : (13,) parameters.
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    F: np.ndarray
+    p: np.ndarray
+
+    def segment(self, t: float) -> tuple[int, float]:
+        j = int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.F) - 1))
+        return j, (t - self.t[j]) / (self.t[j + 1] - self.t[j])
+
+    def state(self, t: float) -> np.ndarray:
+        """x(t) (8,) from the dense output."""
+        j, s = self.segment(t)
+        out = np.empty(N_STATE)
+        I.dense_eval(self.F[j], self.y[j], s, out, N_STATE)
+        return out
+
+    def contact(self, t: float) -> tuple[float, float]:
+        """(normal force, friction ratio) at time t."""
+        j, s = self.segment(t)
+        return _dense_contact(self.F[j], self.y[j], s, self.p)
+
+
+def _locate(ds: DenseStance, T, V, sign, xatol, n_best=3):
+    """Least value of sign * f over the trajectory: candidates at the sampled local
+    minima (endpoints included), each refined by bounded Brent on its two neighbours."""
+    W = sign * V
+    n = len(W)
+    is_min = np.ones(n, dtype=bool)
+    is_min[1:] &= W[1:] <= W[:-1]
+    is_min[:-1] &= W[:-1] <= W[1:]
+    cand = np.flatnonzero(is_min)
+    cand = cand[np.argsort(W[cand])][:n_best]
+    which = 0 if sign > 0 else 1          # min of N, max of ratio
+    best_t, best_w = T[int(np.argmin(W))], float(np.min(W))
+
+    def fun(t):
+        return sign * ds.contact(t)[which]
+
+    for i in cand:
+        lo, hi = T[max(i - 1, 0)], T[min(i + 1, n - 1)]
+        if hi <= lo:
+            continue
+        r = minimize_scalar(fun, bounds=(lo, hi), method="bounded",
+                            options={"xatol": xatol, "maxiter": 200})
+        if r.fun < best_w:
+            best_t, best_w = float(r.x), float(r.fun)
+    return best_t, sign * best_w
+
+
+def stance_metrics(ds: DenseStance, *, n_sample: int = 8,
+                   xatol: float = XATOL) -> tuple[float, float, float, float]:
+    """(t_min_N, min_N, t_max_ratio, max_ratio) located along a recorded stance phase."""
+    p = ds.p
+    n_seg = len(ds.F)
+    m = n_seg * n_sample + 1
+    T, Nv, Rv = np.empty(m), np.empty(m), np.empty(m)
+    _sample(ds.t, ds.y, ds.F, n_seg, n_sample, p, T, Nv, Rv)
+    tN, vN = _locate(ds, T, Nv, 1.0, xatol)
+    tR, vR = _locate(ds, T, Rv, -1.0, xatol)
+    return tN, vN, tR, vR
+
+
+def record_stance(walker, x, *, max_records: int | None = None):
+    """Run one step from x, recording the dense output.  Returns (StepResult, DenseStance)."""
+    from passivewalk.solvers.stepmap import N_STEP_INFO, _make_result, _step_core_dense
+
+    o = walker.options
+    m = (o.max_steps + 2) if max_records is None else max_records
+    x = np.ascontiguousarray(np.asarray(x, dtype=np.float64))
+    x_out = np.empty(N_STATE)
+    info = np.empty(N_STEP_INFO)
+    rt, ry = np.empty(m), np.empty((m, N_STATE))
+    rF = np.empty((m - 1, I.N_DENSE, N_STATE))
+    st, nrec = _step_core_dense(x, *walker._args(np.inf), x_out, info, rt, ry, rF,
+                                o.allow_scuff)
+    res = _make_result(st, x_out, info, o, None, np.inf)
+    ds = DenseStance(rt[:nrec].copy(), ry[:nrec].copy(), rF[:max(nrec - 1, 0)].copy(),
+                     walker.params.as_array())
+    return res, ds
+
+
+def gait_metrics(walker, x, *, n_sample: int = 8, xatol: float = XATOL) -> GaitMetrics:
+    """Located contact loads of the step from post-heelstrike state x (8,).
+
+    ``walker``: a :class:`~passivewalk.solvers.stepmap.Walker`.  A failed step
+    gives NaN metrics with its status and reason (never an exception).
+    """
+    res, ds = record_stance(walker, x)
+    if not res.success:
+        return GaitMetrics.failed(res.status, res.reason)
+    if len(ds.F) < 1:
+        return GaitMetrics.failed("too_few_records", "stance phase recorded no integrator step")
+    tN, vN, tR, vR = stance_metrics(ds, n_sample=n_sample, xatol=xatol)
+    imp = np.empty(3)
+    heelstrike_impulse(ds.y[-1], res.state, ds.p, imp)
+    return GaitMetrics(min_normal_force=vN, t_min_normal_force=tN, friction_required=vR,
+                       t_friction_required=tR, impulse=tuple(float(v) for v in imp),
+                       impulse_friction_required=float(friction_ratio(imp)),
+                       reason=f"located on the dense output to {xatol:g} in time")
