@@ -69,7 +69,7 @@ def _add_model_args(p, state=False):
 def cmd_fixed_point(args) -> int:
     from passivewalk.analyses.gait import gait_to_dict, solve_gait
     sol = solve_gait(args.preset, _changes(args.set), options=_options(args),
-                     jacobian=args.jacobian, fd_step=args.fd_step,
+                     jacobian=args.jacobian, fd_step=args.fd_step, metrics=True,
                      progress=(lambda s: print(f"continuation s={s:.3f}", file=sys.stderr))
                      if args.progress else None)
     d = gait_to_dict(sol)
@@ -84,6 +84,9 @@ def cmd_fixed_point(args) -> int:
             print(f"  max|lambda| {d['max_abs_eigenvalue']:.10f}  (Jacobian: {d['jacobian_method']})")
             print(f"  stable     {d['stable']}   min clearance {d['min_clearance']:.6g}   "
                   f"min normal force {d['min_normal_force']:.6g}   residual {d['residual']:.2e}")
+            if d["friction_required"] is not None:
+                print(f"  friction required {d['friction_required']:.6g} (stance)   "
+                      f"{d['impulse_friction_required']:.6g} (heelstrike impulse)")
             print("  eigenvalues:")
             for re, im in d["eigenvalues"]:
                 print(f"    {re: .10f} {im:+.10f}i   |{np.hypot(re, im):.10f}|")

@@ -6,6 +6,7 @@ change some parameters, get the period-one gait there.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from dataclasses import dataclass
 
@@ -40,7 +41,8 @@ class GaitSolution:
 
 def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = None, *,
                options: Options | None = None, jacobian: str = "exact",
-               fd_step: float = DEFAULT_FD_STEP, guess=None, progress=None) -> GaitSolution:
+               fd_step: float = DEFAULT_FD_STEP, guess=None, progress=None,
+               metrics: bool = False) -> GaitSolution:
     """The gait of ``preset`` with ``changes`` applied.
 
     Without changes: Newton from the preset's printed q*.  With changes: Newton
@@ -50,7 +52,17 @@ def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = N
     computation); a lost gait is a status, not an exception.
     ``guess`` replaces the preset's printed q* as the Newton start at the
     preset's own parameters (where continuation starts), not at the target.
+    ``metrics=True`` locates the final gait's contact loads (``fixed_point.metrics``).
     """
+    sol = _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress)
+    fp = sol.fixed_point
+    if metrics and sol.status == "ok" and fp.metrics is None:
+        m = Walker(sol.params, options or Options()).gait_metrics(fp.state)
+        sol = GaitSolution(sol.params, dataclasses.replace(fp, metrics=m), sol.continuation)
+    return sol
+
+
+def _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress) -> GaitSolution:
     pre = get_preset(preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
@@ -79,6 +91,8 @@ def gait_to_dict(sol: GaitSolution) -> dict:
     fp = sol.fixed_point
     reached = sol.status != "not_reached"
     ev = fp.eigenvalues if (fp is not None and reached and fp.eigenvalues is not None) else None
+    met = fp.metrics if (fp is not None and reached and fp.metrics is not None
+                         and fp.metrics.status == "ok") else None
 
     def num(v):
         v = float(v)
@@ -92,7 +106,14 @@ def gait_to_dict(sol: GaitSolution) -> dict:
         "max_abs_eigenvalue": num(fp.max_abs_eigenvalue) if ev is not None else None,
         "stable": bool(fp.stable) if reached else False,
         "min_clearance": num(fp.min_clearance) if reached else None,
-        "min_normal_force": num(fp.min_normal_force) if reached else None,
+        # located on the dense output when metrics were computed, else sampled at steps
+        "min_normal_force": (num(met.min_normal_force) if met is not None
+                             else num(fp.min_normal_force)) if reached else None,
+        "min_normal_force_at_steps": num(fp.min_normal_force) if reached else None,
+        "friction_required": num(met.friction_required) if met is not None else None,
+        "impulse_friction_required": (num(met.impulse_friction_required)
+                                      if met is not None else None),
+        "normal_impulse": num(met.normal_impulse) if met is not None else None,
         "residual": num(fp.residual) if reached else None,
         "iterations": fp.iterations if fp is not None else 0,
         "jacobian_method": fp.jacobian_method if fp is not None else None,

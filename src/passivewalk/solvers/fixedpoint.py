@@ -56,6 +56,7 @@ class FixedPointResult:
     jacobian_method: str = "exact"
     seconds: float = 0.0
     extra: dict = field(default_factory=dict)
+    metrics: object | None = None
 
     @property
     def success(self) -> bool:
@@ -123,8 +124,8 @@ def _result(x, r, J, res, it, status, reason, method, t_start, with_eigs=True):
 
 
 def find_fixed_point(model: StepMapModel, x0, *, tol: float = 1e-12, max_iter: int = 30,
-                     jacobian: str = "exact", fd_step: float = DEFAULT_FD_STEP
-                     ) -> FixedPointResult:
+                     jacobian: str = "exact", fd_step: float = DEFAULT_FD_STEP,
+                     metrics: bool = False) -> FixedPointResult:
     """Newton's method on F(x) = P(x) - x from the guess x0.
 
     Each Newton iteration solves (J - I) dx = -F with J the Jacobian of P
@@ -134,7 +135,16 @@ def find_fixed_point(model: StepMapModel, x0, *, tol: float = 1e-12, max_iter: i
     residual tenfold, then refreshed.  Stops when max|F| <= tol; the Jacobian and
     eigenvalues returned are evaluated at the final iterate itself.  Failures
     come back as a status, never an exception.
+    ``metrics=True``: also locate the converged gait's contact loads (one extra
+    recorded step, ``model.gait_metrics``), in ``result.metrics``.
     """
+    fp = _find_fixed_point(model, x0, tol, max_iter, jacobian, fd_step)
+    if metrics and fp.success and hasattr(model, "gait_metrics"):
+        fp = dataclasses.replace(fp, metrics=model.gait_metrics(fp.state))
+    return fp
+
+
+def _find_fixed_point(model, x0, tol, max_iter, jacobian, fd_step) -> FixedPointResult:
     t_start = time.perf_counter()
     x = np.asarray(x0, dtype=float).copy()
     if x.shape != (8,) or not np.all(np.isfinite(x)):
