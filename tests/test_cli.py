@@ -57,7 +57,7 @@ def test_set_and_step_json(capsys):
     (["fixed-point", "--set", "alpha"], "NAME=VALUE"),
     (["fixed-point", "--set", "alpha=x"], "not a number"),
     (["fixed-point", "--set", "W=-1"], "parameter W"),
-    (["fixed-point", "--set", "R2=-0.1"], "parameter R2: .* >= 0"),
+    (["fixed-point", "--set", "R2=-0.1"], "parameter R2: foot tube radius must be >= 0"),
     (["fixed-point", "--set", "Ixx=nan"], "parameter Ixx: must be finite"),
     (["fixed-point", "--preset", "nope"], "unknown preset"),
     (["fixed-point", "--rtol", "-1"], "rtol"),
