@@ -104,3 +104,13 @@ def test_metrics_of_a_failed_step_are_a_status(walker):
     x = np.full(8, np.nan)
     m = walker.gait_metrics(x)
     assert m.status != "ok" and np.isnan(m.friction_required) and m.reason
+
+
+def test_trajectory_friction_ratio_is_bounded_by_the_located_maximum(walker, gait):
+    from passivewalk.analyses.trajectory import simulate_gait
+    m = walker.gait_metrics(gait.state)
+    traj = simulate_gait(walker.params, gait.state, 1, samples_per_step=400)
+    assert np.all(np.isfinite(traj.friction_ratio))
+    assert traj.friction_ratio.max() <= m.friction_required + 1e-7
+    assert traj.friction_ratio.max() >= m.friction_required - 1e-4
+    assert traj.normal_force.min() >= m.min_normal_force - 1e-7

@@ -168,7 +168,9 @@ def cmd_plot_gait(args) -> int:
     traj = simulate_gait(params, x0, args.steps, options=opts)
     formats = [f for f in args.format.split(",") if f]
     title = f"{args.preset}" + (f" ({', '.join(args.set)})" if args.set else "")
-    written = plot_gait(traj, args.out, title=title, formats=formats)
+    from passivewalk.solvers.stepmap import Walker
+    metrics = Walker(params, opts).gait_metrics(x0) if fp is not None else None
+    written = plot_gait(traj, args.out, title=title, formats=formats, metrics=metrics)
     if fp is not None and fp.eigenvalues is not None:
         ref = get_preset(args.preset).max_abs_eigenvalue if not args.set else None
         written += plot_eigenvalues(fp.eigenvalues, f"{args.out}_eigenvalues", title=title,

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
+from passivewalk.model.contact import contact_ratio
 from passivewalk.model.dynamics import foot_height, frames, points, rhs, velocities
 from passivewalk.model.parameters import Parameters
 from passivewalk.solvers.stepmap import Options, Walker
@@ -50,6 +51,8 @@ class GaitTrajectory:
     origin : (n, 3) slope-frame position of the stance contact point.
     points : (n, 3, 7) slope-frame positions of POINT_NAMES (real walker).
     frames : (n, 3, 6) R_A | R_B in the model's (mirrored) labelling.
+    normal_force : (n,) normal ground force on the stance foot (m g);
+    friction_ratio : (n,) |tangential| / normal ground force (``model.contact``).
     heelstrikes : times of the heelstrikes that ended each completed step.
     status : status of every step attempted ("ok", or the failure that ended it);
     reason : of the last step.
@@ -72,6 +75,8 @@ class GaitTrajectory:
     status: tuple[str, ...]
     reason: str
     params: Parameters
+    normal_force: np.ndarray | None = None
+    friction_ratio: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
 
     @property
@@ -120,7 +125,7 @@ def simulate_gait(params: Parameters, x0, n_steps: int = 2, *, samples_per_step:
     walker = Walker(params, options)
     x = np.array(x0, dtype=np.float64)
     cols = {k: [] for k in ("t", "step", "x", "mirror", "origin", "points", "frames",
-                            "clear")}
+                            "clear", "normal", "ratio")}
     offset = np.zeros(3)
     t_base = 0.0
     heel = []
@@ -144,6 +149,8 @@ def simulate_gait(params: Parameters, x0, n_steps: int = 2, *, samples_per_step:
         F = np.empty((n, 3, 6))
         vca = np.empty((n, 3))
         h = np.empty(n)
+        nf = np.empty(n)
+        fr_ratio = np.empty(n)
         for i in range(n):
             q = np.ascontiguousarray(xs[i, :4])
             u = np.ascontiguousarray(xs[i, 4:])
@@ -154,6 +161,7 @@ def simulate_gait(params: Parameters, x0, n_steps: int = 2, *, samples_per_step:
             F[i] = fr
             vca[i] = vel[:, 0]
             h[i] = foot_height(np.ascontiguousarray(xs[i]), p)
+            nf[i], fr_ratio[i] = contact_ratio(np.ascontiguousarray(xs[i]), p)
         # Disc centre: C(t) = C(0) + int v_CA; contact = C(t) - C_A rel. contact.
         disp = np.zeros((n, 3))
         if n > 1:
@@ -170,6 +178,8 @@ def simulate_gait(params: Parameters, x0, n_steps: int = 2, *, samples_per_step:
         cols["points"].append(origin[:, :, None] + P * M[None, :, None])
         cols["frames"].append(F)
         cols["clear"].append(h)
+        cols["normal"].append(nf)
+        cols["ratio"].append(fr_ratio)
         if not r.success:
             break
         heel.append(t_base + ts[-1])
@@ -187,4 +197,5 @@ def simulate_gait(params: Parameters, x0, n_steps: int = 2, *, samples_per_step:
         swing_angle=X[:, 2] + X[:, 3] - np.pi, clearance=cat["clear"],
         stance_leg=np.where(mirror > 0, "left", "right"),
         origin=cat["origin"], points=cat["points"], frames=cat["frames"],
-        heelstrikes=np.array(heel), status=tuple(statuses), reason=reason, params=params)
+        heelstrikes=np.array(heel), status=tuple(statuses), reason=reason, params=params,
+        normal_force=cat["normal"], friction_ratio=cat["ratio"])

@@ -93,17 +93,22 @@ def _heelstrike_lines(ax, times):
 # Fig. 2
 
 def plot_gait(traj, stem, *, title: str | None = None, formats=DEFAULT_FORMATS,
-              dpi: int = 150, figsize=(6.4, 6.4)) -> list[Path]:
+              dpi: int = 150, figsize=(6.4, 8.0), metrics=None) -> list[Path]:
     """The paper's Fig. 2 for any gait: (a) swing-leg angle from the slope normal,
     theta_st + theta_sw - pi (stance pitch theta_st dashed); (b) swing-foot
     clearance h_sw; (c) heading phi and bank psi of the real (un-mirrored)
-    walker -- against time, over the steps of ``traj`` (a
-    :class:`~passivewalk.analyses.trajectory.GaitTrajectory`; the paper shows two).
+    walker; (d) friction ratio |F_t| / N of the ground force on the stance foot
+    (the friction coefficient the foot needs not to slip) -- against time, over
+    the steps of ``traj`` (a :class:`~passivewalk.analyses.trajectory.GaitTrajectory`;
+    the paper shows two).  ``metrics``: the gait's located
+    :class:`~passivewalk.solvers.metrics.GaitMetrics`, drawn as a dashed line at
+    friction_required (otherwise only the sampled curve is drawn).
     """
     fig = Figure(figsize=figsize)
-    axs = fig.subplots(3, 1, sharex=True)
+    axs = fig.subplots(4, 1, sharex=True)
     t = traj.t
     heel = traj.heelstrikes
+    ratio = traj.friction_ratio
     for k in np.unique(traj.step):
         m = traj.step == k
         leg = traj.stance_leg[m][0]
@@ -112,6 +117,8 @@ def plot_gait(traj, stem, *, title: str | None = None, formats=DEFAULT_FORMATS,
         axs[0].plot(t[m], traj.swing_angle[m], color=col, lw=1.6, label=lab)
         axs[0].plot(t[m], traj.theta_st[m], color=col, lw=1.0, ls="--")
         axs[1].plot(t[m], traj.clearance[m], color=col, lw=1.6)
+        if ratio is not None:
+            axs[3].plot(t[m], ratio[m], color=col, lw=1.6)
     axs[0].plot([], [], color="0.3", ls="--", lw=1.0, label=r"stance $\theta_{st}$")
     axs[0].set_ylabel("swing-leg angle\nfrom slope normal (rad)")
     axs[0].legend(fontsize=7, loc="best", frameon=False)
@@ -123,9 +130,17 @@ def plot_gait(traj, stem, *, title: str | None = None, formats=DEFAULT_FORMATS,
     axs[2].plot(t, traj.psi, color="C4", lw=1.6, label=r"bank (lean) $\psi$")
     axs[2].axhline(0.0, color="k", lw=0.5)
     axs[2].set_ylabel("angle (rad)")
-    axs[2].set_xlabel(r"time $\tau$ (units of $\sqrt{l/g}$)")
     axs[2].legend(fontsize=7, loc="best", frameon=False)
     axs[2].set_title("(c) heading and bank", fontsize=9, loc="left")
+    if metrics is not None and np.isfinite(metrics.friction_required):
+        axs[3].axhline(metrics.friction_required, color="k", lw=0.8, ls="--",
+                       label=f"friction required {metrics.friction_required:.4f} (located)")
+        axs[3].legend(fontsize=7, loc="best", frameon=False)
+    axs[3].set_ylim(bottom=0.0)
+    axs[3].set_ylabel("friction ratio\n$|F_t|/F_n$")
+    axs[3].set_xlabel(r"time $\tau$ (units of $\sqrt{l/g}$)")
+    axs[3].set_title("(d) tangential / normal ground force on the stance foot", fontsize=9,
+                     loc="left")
     for ax in axs:
         _heelstrike_lines(ax, heel)
         ax.tick_params(labelsize=8)
