@@ -36,6 +36,14 @@ studies:
       - {param: alpha, start: 0.02, stop: 0.10, count: 41}
       - {param: R1, start: 0.0, stop: 0.30, count: 41}
 
+  R1_R2:
+    description: foot shape around the paper's gait, from point (R1 = R2 = 0) and sphere (R1 = 0) to disc (R2 = 0) and toroidal feet
+    seed:
+      preset: coleman2001
+    grid:
+      - {param: R1, start: 0.0, stop: 0.30, count: 21}
+      - {param: R2, start: 0.0, stop: 0.30, count: 21}
+
 basins:              # basin slices of a study's seed gait (passivewalk.analyses.basin.slice_grid)
   paper_psi_dpsi:
     description: bank x bank-rate perturbations of the paper's gait
