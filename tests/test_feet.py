@@ -177,3 +177,16 @@ def test_results_continuous_as_R2_goes_to_zero(preset):
     dl = fps[1e-8].max_abs_eigenvalue - fps[0.0].max_abs_eigenvalue
     assert abs(dl) < 1e-6
     assert abs(fps[1e-8].period - fps[0.0].period) < 1e-6
+
+
+@pytest.mark.parametrize("foot", ["torus", "sphere"])
+def test_exact_step_jacobian_matches_central_differences(preset, foot):
+    """Variational equations + saltation + impact Jacobian with R2 > 0, against
+    central differences of the step map (h = 1e-5: error ~1e-8)."""
+    from passivewalk.solvers.fixedpoint import fd_jacobian
+    w = Walker(_params(preset, FEET[foot]))
+    x = np.array(preset.state)
+    r = w.step_jacobian(x, ground_tol=np.inf)
+    assert r.success, r.reason
+    Jfd, _ = fd_jacobian(w, x, 1e-5)
+    np.testing.assert_allclose(r.jacobian, Jfd, rtol=0, atol=1e-6)

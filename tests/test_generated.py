@@ -27,15 +27,26 @@ def _random_states(n, seed=1):
     return base + rng.normal(scale=[0.3, 0.2, 0.3, 0.3, 0.5, 0.5, 0.5, 0.5], size=(n, 8))
 
 
-@pytest.mark.parametrize("k", range(5))
-def test_eom_derivatives_match_complex_step_of_generated_eom(p, k):
+def _feet(p, foot):
+    """p with the foot shape changed: disc (as given), torus, sphere or point feet."""
+    q = p.copy()
+    q[2], q[3] = {"disc": (p[2], p[3]), "torus": (0.09, 0.05), "sphere": (0.0, 0.1),
+                  "point": (0.0, 0.0)}[foot]
+    return q
+
+
+@pytest.mark.parametrize("foot", ["disc", "torus", "sphere", "point"])
+@pytest.mark.parametrize("k", range(3))
+def test_eom_derivatives_match_complex_step_of_generated_eom(p, k, foot):
     """Forward-mode derivatives (generated) against complex steps of the generated eom
-    itself, run as plain Python on complex arrays."""
+    itself, run as plain Python on complex arrays; finite for every foot shape."""
+    p = _feet(p, foot)
     x = _random_states(5)[k]
     q, u = x[:4], x[4:]
     M, F = np.empty((4, 4)), np.empty(4)
     dM, dFq, dFu = np.empty((4, 4, 4)), np.empty((4, 4)), np.empty((4, 4))
     G.eom_derivatives(q, u, p, M, F, dM, dFq, dFu)
+    assert all(np.all(np.isfinite(a)) for a in (M, F, dM, dFq, dFu))
     M0, F0 = np.empty((4, 4)), np.empty(4)
     G.eom(q, u, p, M0, F0)
     np.testing.assert_allclose(M, M0, rtol=0, atol=1e-14)
@@ -55,8 +66,10 @@ def test_eom_derivatives_match_complex_step_of_generated_eom(p, k):
                 np.testing.assert_allclose(dFu[j], Fc.imag / hcs, rtol=1e-12, atol=1e-13)
 
 
-def test_state_jacobian_matches_central_differences(p):
+@pytest.mark.parametrize("foot", ["disc", "torus", "sphere"])
+def test_state_jacobian_matches_central_differences(p, foot):
     """Compiled Df against central differences of the compiled rhs (a different route)."""
+    p = _feet(p, foot)
     for x in _random_states(3, seed=7):
         f, Df = np.empty(8), np.empty((8, 8))
         D.state_jacobian(x, p, f, Df)
@@ -73,7 +86,9 @@ def test_state_jacobian_matches_central_differences(p):
         np.testing.assert_allclose(Df, Dcs, rtol=1e-12, atol=1e-12)
 
 
-def test_swing_height_rate_is_time_derivative(p):
+@pytest.mark.parametrize("foot", ["disc", "torus", "sphere", "point"])
+def test_swing_height_rate_is_time_derivative(p, foot):
+    p = _feet(p, foot)
     for x in _random_states(3, seed=3):
         out = np.empty(1)
         G.swing_height_rate(x[:4], x[4:], p, out)
