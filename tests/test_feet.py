@@ -190,3 +190,37 @@ def test_exact_step_jacobian_matches_central_differences(preset, foot):
     assert r.success, r.reason
     Jfd, _ = fd_jacobian(w, x, 1e-5)
     np.testing.assert_allclose(r.jacobian, Jfd, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("foot", ["torus", "sphere", "point", "torus_no_hip_width"])
+def test_newton_euler_balances(preset, foot):
+    """The EOM's accelerations satisfy the balance laws that determine them: the whole
+    walker's moment about the contact point (the ground force acts there, no contact
+    torque) and the swing leg's moment about the frictionless hinge.  Accelerations and
+    rates of angular momentum by central differences in time of the generated velocities."""
+    p = _params(preset, FEET[foot]).as_array()
+    g = np.array([np.sin(p[0]), 0.0, -np.cos(p[0])])
+    IA = np.array([[p[7], p[10], p[11]], [p[10], p[8], p[12]], [p[11], p[12], p[9]]])
+    M = np.diag([1.0, -1.0, 1.0])
+    IB = M @ IA @ M
+
+    def parts(y):
+        pts, vel, RA, RB = kin(y, p)
+        return np.concatenate([vel[:, 1], vel[:, 2], RA @ IA @ RA.T @ vel[:, 3],
+                               RB @ IB @ RB.T @ vel[:, 4]])
+
+    for x in _states(3, seed=21):
+        xdot = D.rhs_py(x, p)
+        h = 1e-5
+        d = (parts(x + h * xdot) - parts(x - h * xdot)) / (2 * h)
+        aGA, aGB, dhA, dhB = d[:3], d[3:6], d[6:9], d[9:]
+        pts, vel, RA, RB = kin(x, p)
+        GA, HB, GB = pts[:, 1], pts[:, 3], pts[:, 4]
+        lhs = np.cross(GA, aGA - g) + np.cross(GB, aGB - g) + dhA + dhB
+        np.testing.assert_allclose(lhs, 0.0, atol=1e-8)
+        mB = np.cross(GB - HB, aGB - g) + dhB
+        assert abs(RA[:, 1] @ mB) < 1e-8
+        # sensitive: the balance about a point R2 = 0.05 above the contact fails
+        off = np.array([0.0, 0.0, 0.05])
+        bad = np.cross(GA - off, aGA - g) + np.cross(GB - off, aGB - g) + dhA + dhB
+        assert np.max(np.abs(bad)) > 1e-4
