@@ -2,7 +2,8 @@
 
 The 3D walker of Coleman, Garcia, Mombaur & Ruina, "Prediction of stable
 walking for a toy that cannot stand", Phys. Rev. E 64, 022901 (2001): two rigid
-legs on a frictionless hinge, disc feet rolling without slip on a slope,
+legs on a frictionless hinge, toroidal feet (the paper's gait: discs; also sphere
+and point feet) rolling without slip on a slope,
 plastic no-slip heelstrikes.  Conventions: see the README (and MODEL.md).
 
 Main entry points::
@@ -25,10 +26,12 @@ from passivewalk.analyses.gait import GaitSolution, gait_to_dict, solve_gait
 from passivewalk.model.parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters, ParameterWarning,
                          Preset, get_preset)
 from passivewalk.solvers.stepmap import STATUS_NAMES, Options, StepResult, Walker
+from passivewalk.solvers.metrics import GaitMetrics, gait_metrics
 
 __all__ = [
     "__version__", "PARAM_NAMES", "PRESETS", "Parameters", "ParameterError", "ParameterWarning",
     "Preset", "get_preset", "Options", "Walker", "StepResult", "STATUS_NAMES",
     "FixedPointResult", "find_fixed_point", "fd_jacobian", "ContinuationResult",
-    "continue_gait", "GaitSolution", "solve_gait", "gait_to_dict",
+    "continue_gait", "GaitSolution", "solve_gait", "gait_to_dict", "GaitMetrics",
+    "gait_metrics",
 ]
