@@ -14,8 +14,8 @@ Hermite interpolant using the exact derivative f(x) at every recorded state
 (scipy ``CubicHermiteSpline``); with steps of ~0.03 its error is ~1e-9, far
 below plotting resolution, and the curve is the core solver's own trajectory
 (same heelstrike time and state), not a second integration.  The stance
-contact point rolls: its displacement is the integral of the disc centre's
-velocity v_CA (trapezoid rule on the dense samples, error ~1e-6 per step,
+contact point rolls: its displacement is the integral of the velocity v_CA of
+the stance foot's circle centre C_A (trapezoid rule on the dense samples, error ~1e-6 per step,
 only used for drawing).
 """
 
@@ -162,7 +162,7 @@ def simulate_gait(params: Parameters, x0, n_steps: int = 2, *, samples_per_step:
             vca[i] = vel[:, 0]
             h[i] = foot_height(np.ascontiguousarray(xs[i]), p)
             nf[i], fr_ratio[i] = contact_ratio(np.ascontiguousarray(xs[i]), p)
-        # Disc centre: C(t) = C(0) + int v_CA; contact = C(t) - C_A rel. contact.
+        # Foot circle centre: C(t) = C(0) + int v_CA; contact = C(t) - C_A rel. contact.
         disp = np.zeros((n, 3))
         if n > 1:
             dt = np.diff(ts)[:, None]

@@ -2336,7 +2336,8 @@ def impact_post(q, p, K):
 
 
 def contact_force(q, u, ud, p, out):
-    """Force of the ground on the stance foot (world x, y, z), out shape (3,).
+    """Force of the ground on the stance foot (world x, y, z), out shape (3,):
+    sum over legs of (a_G - g), a_G = Jv ud + (dJv/dt) u the absolute accelerations of the centres of mass.
 
     Arguments: q, u, ud (4,) each, p (13,) in PARAM_NAMES order;
     outputs are filled in place.  Generated: do not edit.
@@ -2634,7 +2635,9 @@ def energy(q, u, p, out):
 
 
 def points(q, p, out):
-    """out (3, 7), columns: C_A, G_A, H_A, H_B, G_B, C_B, P_B relative to the stance contact point, world axes.
+    """out (3, 7), columns: C_A, G_A, H_A, H_B, G_B, C_B, P_B relative to the stance contact point, world axes
+    (C: centre of a foot's tube-centre circle, body point (0, 0, R1 + R2); H: hip; G: centre of mass;
+    P_B: lowest point of the swing foot).
 
     Arguments: q (4,) each, p (13,) in PARAM_NAMES order;
     outputs are filled in place.  Generated: do not edit.

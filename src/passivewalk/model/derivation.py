@@ -2,7 +2,7 @@
 
 Run from the repository root (``scripts/derive_equations.py`` calls ``main``)::
 
-    python scripts/derive_equations.py            # rewrite src/passivewalk/_generated.py
+    python scripts/derive_equations.py            # rewrite src/passivewalk/model/_generated.py
     python scripts/derive_equations.py --check    # exit 1 if the committed file differs
 
 Model and conventions: ``../shared/MODEL.md`` (restated in the README).  Every
@@ -196,10 +196,14 @@ DOCS = {
     "impact_post": ("K (4, 4): [total angular momentum about the stance contact point "
                     "(world x, y, z); swing leg's angular momentum about the hinge axis "
                     "through its hip] = K u."),
-    "contact_force": "Force of the ground on the stance foot (world x, y, z), out shape (3,).",
+    "contact_force": ("Force of the ground on the stance foot (world x, y, z), out shape (3,):\n"
+                      "    sum over legs of (a_G - g), a_G = Jv ud + (dJv/dt) u the absolute "
+                      "accelerations of the centres of mass."),
     "energy": "out (2,): kinetic energy T and potential relative to the stance contact point.",
     "points": ("out (3, 7), columns: C_A, G_A, H_A, H_B, G_B, C_B, P_B relative to the "
-               "stance contact point, world axes."),
+               "stance contact point, world axes\n    (C: centre of a foot's tube-centre "
+               "circle, body point (0, 0, R1 + R2); H: hip; G: centre of mass;\n    P_B: lowest "
+               "point of the swing foot)."),
     "velocities": "out (3, 5), columns: v_CA, v_GA, v_GB, w_A, w_B (world axes).",
     "frames": "out (3, 6): R_A then R_B (body-to-world rotation matrices).",
 }
