@@ -43,11 +43,12 @@ def _display(p, alpha):
 
 def walker_segments(traj: GaitTrajectory, i: int) -> dict:
     """Slope-frame polylines of the walker at sample i: for leg "A" (stance) and "B"
-    (swing): "leg" (disc centre -> hip), "rim" (disc, closed), "strut" (leg axis at
+    (swing): "leg" (foot circle centre -> hip), "rim" (the foot's outline in the leg's
+    plane: radius R1 + R2 about the tube-centre circle's centre, closed), "strut" (leg axis at
     Z_cm -> centre of mass); "hinge" (hip A -> hip B); "mass_A", "mass_B" points;
     "stance_leg" ("left"/"right", the real identity of A)."""
     P = traj.params
-    R1, Zcm = P.R1, P.Zcm
+    R1, R2, Zcm = P.R1, P.R2, P.Zcm
     F = traj.frames[i]
     RA, RB = F[:, :3], F[:, 3:]
     # Points relative to the contact point, model labelling: recompute from the
@@ -57,9 +58,9 @@ def walker_segments(traj: GaitTrajectory, i: int) -> dict:
     s = np.linspace(0, 2 * np.pi, _N_RIM)
     out = {}
     for name, C, R, G, H in (("A", CA, RA, GA, HA), ("B", CB, RB, GB, HB)):
-        O = C - R[:, 2] * R1
+        O = C - R[:, 2] * (R1 + R2)        # body origin: C is body point (0, 0, R1 + R2)
         S = O + R[:, 2] * Zcm
-        rim = C[None, :] + R1 * (np.cos(s)[:, None] * R[:, 0][None, :] +
+        rim = C[None, :] + (R1 + R2) * (np.cos(s)[:, None] * R[:, 0][None, :] +
                                  np.sin(s)[:, None] * R[:, 2][None, :])
         out[f"leg_{name}"] = traj.to_world(i, np.stack([C, H]))
         out[f"rim_{name}"] = traj.to_world(i, rim)
