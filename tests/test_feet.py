@@ -182,14 +182,14 @@ def test_results_continuous_as_R2_goes_to_zero(preset):
 @pytest.mark.parametrize("foot", ["torus", "sphere"])
 def test_exact_step_jacobian_matches_central_differences(preset, foot):
     """Variational equations + saltation + impact Jacobian with R2 > 0, against
-    central differences of the step map (h = 1e-5: error ~1e-8)."""
+    central differences of the step map (h = 1e-5: measured differences ~2e-9)."""
     from passivewalk.solvers.fixedpoint import fd_jacobian
     w = Walker(_params(preset, FEET[foot]))
     x = np.array(preset.state)
     r = w.step_jacobian(x, ground_tol=np.inf)
     assert r.success, r.reason
     Jfd, _ = fd_jacobian(w, x, 1e-5)
-    np.testing.assert_allclose(r.jacobian, Jfd, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(r.jacobian, Jfd, rtol=0, atol=2e-8)
 
 
 @pytest.mark.parametrize("foot", ["torus", "sphere", "point", "torus_no_hip_width"])
