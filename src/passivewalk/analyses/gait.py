@@ -9,6 +9,7 @@ dataset row is :func:`passivewalk.study.rows.gait_record` of the same solution.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from dataclasses import dataclass
 
@@ -44,7 +45,8 @@ class GaitSolution:
 def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = None, *,
                options: Options | None = None, jacobian: str = "exact",
                fd_step: float = DEFAULT_FD_STEP, guess=None, progress=None, tol: float = 1e-12,
-               max_rel_step: float = 0.02, min_ds: float = 1e-4) -> GaitSolution:
+               max_rel_step: float = 0.02, min_ds: float = 1e-4,
+               metrics: bool = False) -> GaitSolution:
     """The gait of ``preset`` with ``changes`` applied.
 
     Without changes: Newton from the preset's printed q*.  With changes: Newton
@@ -57,7 +59,19 @@ def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = N
     ``tol`` (max |P(q) - q| of a fixed point), ``max_rel_step`` and ``min_ds``
     (continuation's first relative step and smallest path step): as in
     :func:`passivewalk.solvers.continuation.continue_gait`.
+    ``metrics=True`` locates the final gait's contact loads (``fixed_point.metrics``).
     """
+    sol = _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress,
+                      tol, max_rel_step, min_ds)
+    fp = sol.fixed_point
+    if metrics and sol.status == "ok" and fp.metrics is None:
+        m = Walker(sol.params, options or Options()).gait_metrics(fp.state)
+        sol = GaitSolution(sol.params, dataclasses.replace(fp, metrics=m), sol.continuation)
+    return sol
+
+
+def _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress,
+                tol, max_rel_step, min_ds) -> GaitSolution:
     pre = get_preset(preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
@@ -87,6 +101,8 @@ def gait_to_dict(sol: GaitSolution) -> dict:
     fp = sol.fixed_point
     reached = sol.status != "not_reached"
     ev = fp.eigenvalues if (fp is not None and reached and fp.eigenvalues is not None) else None
+    met = fp.metrics if (fp is not None and reached and fp.metrics is not None
+                         and fp.metrics.status == "ok") else None
 
     def num(v):
         v = float(v)
@@ -100,7 +116,14 @@ def gait_to_dict(sol: GaitSolution) -> dict:
         "max_abs_eigenvalue": num(fp.max_abs_eigenvalue) if ev is not None else None,
         "stable": bool(fp.stable) if reached else False,
         "min_clearance": num(fp.min_clearance) if reached else None,
-        "min_normal_force": num(fp.min_normal_force) if reached else None,
+        # located on the dense output when metrics were computed, else sampled at steps
+        "min_normal_force": (num(met.min_normal_force) if met is not None
+                             else num(fp.min_normal_force)) if reached else None,
+        "min_normal_force_at_steps": num(fp.min_normal_force) if reached else None,
+        "friction_required": num(met.friction_required) if met is not None else None,
+        "impulse_friction_required": (num(met.impulse_friction_required)
+                                      if met is not None else None),
+        "normal_impulse": num(met.normal_impulse) if met is not None else None,
         "residual": num(fp.residual) if reached else None,
         "iterations": fp.iterations if fp is not None else 0,
         "jacobian_method": fp.jacobian_method if fp is not None else None,
