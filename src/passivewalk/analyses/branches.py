@@ -1,0 +1,145 @@
+"""Branches of the walker's gaits along one parameter, with located events.
+
+The front door for the CLI (``passivewalk branch``) and, later, a Snakemake
+study kind: :func:`walker_branch` continues the gait of a preset (with ``--set``
+changes) along one of the 13 parameters in both directions (or toward a target)
+and returns points and events as records; :func:`run_branch` does the same from a
+plain dict spec and returns ``(points, events)``.
+
+The walker's non-smooth boundaries (:func:`walker_boundaries`):
+
+``grazing``          the swing foot's lowest interior clearance minimum
+                     (``min_clearance``, located on the integrator's dense
+                     output) reaches 0: a mid-swing scuff appears.  The step map
+                     runs with ``allow_scuff`` so the branch continues past it
+                     (those gaits are not ``stable``).
+``liftoff``          the least normal force on the stance foot reaches 0.  The
+                     step map fails (``stance_liftoff``) beyond, so it is located
+                     between the last gait and the failure.  The force is sampled
+                     at every accepted integrator step and at heelstrike, so the
+                     located value is where the *sampled* minimum vanishes.
+``static_stability`` Zcm - (R1 + R2) changes sign.  Standing on both feet with
+                     parallel legs the walker has one rolling degree of freedom;
+                     its potential is smallest at the upright posture iff the
+                     centre of mass (height Zcm above the contact point of the
+                     standing leg, MODEL.md's body origin) lies below the centre of
+                     curvature of the foot's profile in the sagittal plane.  For a
+                     torus foot (tube circle of radius R1 centred at height
+                     R1 + R2, tube radius R2) the sagittal profile is a circle of
+                     radius R1 + R2 about that centre, so the criterion is
+                     Zcm < R1 + R2 (disc feet, R2 = 0: Zcm < R1).  Laterally the two
+                     feet, W apart, support it.  R1 alone would be wrong for R2 > 0:
+                     the curvature centre is R1 + R2 above the ground.  Positive
+                     values: the walker cannot stand (the paper's toy, 0.3137 > 0.1236).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from passivewalk.model.parameters import PARAM_NAMES, ParameterWarning, Parameters, get_preset
+from passivewalk.solvers.branch import (Boundary, BranchProblem, BranchResult, BranchSettings,
+                                        continue_branch)
+from passivewalk.solvers.stepmap import Options, Walker
+
+__all__ = ["walker_problem", "walker_boundaries", "walker_branch", "run_branch",
+           "static_margin", "STATE_NAMES"]
+
+#: Natural ends of a branch (the parameter's validity range): the branch ends
+#: there with an ``end`` event instead of a ``lost`` one.
+PARAM_BOUNDS = {"alpha": (-1.5, 1.5), "W": (0.0, math.inf), "R1": (0.0, 0.999)}
+
+STATE_NAMES = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st", "dtheta_sw")
+
+
+def static_margin(params: Parameters) -> float:
+    """Zcm - (R1 + R2): > 0 the walker cannot stand still (see the module docstring)."""
+    return params.Zcm - (params.R1 + params.R2)
+
+
+def walker_boundaries(base: Parameters, name: str) -> tuple[Boundary, ...]:
+    def static(pt):
+        return static_margin(base.replace(**{name: pt.p})) if name in ("Zcm", "R1", "R2") \
+            else static_margin(base)
+
+    return (Boundary("grazing", lambda pt: pt.min_clearance),
+            Boundary("liftoff", lambda pt: pt.min_normal_force, failure_status="stance_liftoff"),
+            Boundary("static_stability", static))
+
+
+def walker_problem(base: Parameters, name: str, options: Options | None = None) -> BranchProblem:
+    """The walker's step maps along parameter ``name`` (others fixed at ``base``).
+
+    The step map runs with ``allow_scuff=True`` (so branches pass grazing) unless
+    ``options`` says otherwise.  n_trivial = 1: the structural zero eigenvalue.
+    """
+    if name not in PARAM_NAMES:
+        raise ValueError(f"unknown parameter {name!r}; known: {', '.join(PARAM_NAMES)}")
+    options = options or Options(allow_scuff=True)
+
+    def params_at(value):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ParameterWarning)
+            return base.replace(**{name: float(value)})
+
+    return BranchProblem(make_model=lambda v: Walker(params_at(v), options), n_state=8,
+                         param_name=name, n_trivial=1,
+                         describe=lambda v: params_at(v).as_dict(),
+                         boundaries=walker_boundaries(base, name))
+
+
+def walker_branch(param: str, preset: str = "coleman2001", changes: dict | None = None, *,
+                  to: float | None = None, max_points: int = 200,
+                  options: Options | None = None, settings: BranchSettings | None = None
+                  ) -> BranchResult:
+    """The branch along ``param`` through the gait of ``preset`` (+ ``changes``).
+
+    The seed is the preset's gait (continued to ``changes`` first if any).  With
+    ``to``, only the direction toward it is followed and the branch ends there.
+    """
+    from passivewalk.analyses.gait import solve_gait
+    pre = get_preset(preset)
+    options = options or Options(allow_scuff=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        base = pre.params.replace(**(changes or {}))
+    x0 = np.array(pre.state)
+    if changes:
+        sol = solve_gait(preset, changes, options=options)
+        if sol.status == "ok":
+            x0 = sol.fixed_point.state
+    p0 = getattr(base, param) if param in PARAM_NAMES else math.nan
+    problem = walker_problem(base, param, options)
+    kw = {}
+    if to is not None:
+        kw = {"target": float(to), "directions": (1 if to >= p0 else -1,)}
+    kw.setdefault("bounds", PARAM_BOUNDS.get(param, (-math.inf, math.inf)))
+    settings = settings or BranchSettings(max_points=max_points, **kw)
+    return continue_branch(problem, x0, p0, settings)
+
+
+def run_branch(spec: dict) -> tuple[list[dict], list[dict]]:
+    """One branch from a plain spec (the future Snakemake job's one call).
+
+    spec keys: ``param`` (required), ``preset`` ("coleman2001"), ``set`` ({name: value}),
+    ``to`` (None), ``max_points`` (200), ``rtol``/``atol`` (1e-12), ``ds_max`` (0.05),
+    ``bounds`` ([lo, hi] or None).  Returns (points records, events records).
+    """
+    options = Options(rtol=spec.get("rtol", 1e-12), atol=spec.get("atol", 1e-12),
+                      allow_scuff=True)
+    extra = {"bounds": PARAM_BOUNDS.get(spec["param"], (-math.inf, math.inf))}
+    if spec.get("bounds") is not None:
+        extra["bounds"] = tuple(float(v) for v in spec["bounds"])
+    to = spec.get("to")
+    if to is not None:
+        base = get_preset(spec.get("preset", "coleman2001")).params
+        p0 = float((spec.get("set") or {}).get(spec["param"], getattr(base, spec["param"])))
+        extra.update(target=float(to), directions=(1 if float(to) >= p0 else -1,))
+    settings = BranchSettings(max_points=int(spec.get("max_points", 200)),
+                              ds_max=float(spec.get("ds_max", 0.05)), **extra)
+    res = walker_branch(spec["param"], spec.get("preset", "coleman2001"), spec.get("set"),
+                        options=options, settings=settings)
+    return res.points, res.events
