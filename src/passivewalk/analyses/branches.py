@@ -62,8 +62,9 @@ def static_margin(params: Parameters) -> float:
 
 def walker_boundaries(base: Parameters, name: str) -> tuple[Boundary, ...]:
     def static(pt):
-        return static_margin(base.replace(**{name: pt.p})) if name in ("Zcm", "R1", "R2") \
-            else static_margin(base)
+        v = base.as_dict()
+        v[name] = pt.p
+        return v["Zcm"] - (v["R1"] + v["R2"])
 
     return (Boundary("grazing", lambda pt: pt.min_clearance),
             Boundary("liftoff", lambda pt: pt.min_normal_force, failure_status="stance_liftoff"),
