@@ -1,0 +1,92 @@
+"""``passivewalk branch``: a branch of gaits along one parameter with its events.
+
+Kept apart from cli.py (which only registers it): the parser lines and the command.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+__all__ = ["register", "cmd_branch", "jsonable"]
+
+
+def jsonable(obj):
+    """Replace non-finite floats by None (strict JSON), recursively."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    return obj
+
+
+def register(sub, add_model_args) -> None:
+    p = sub.add_parser("branch", help="follow the gait along one parameter (both directions, "
+                                      "through folds) and locate where and how stability is lost")
+    add_model_args(p)
+    p.add_argument("--param", required=True, help="the free parameter (one of the 13)")
+    p.add_argument("--to", type=float, default=None,
+                   help="continue only toward this value and stop there")
+    p.add_argument("--max-points", type=int, default=200,
+                   help="largest number of points per direction (default 200)")
+    p.add_argument("--ds-max", type=float, default=0.05, help="largest arclength step")
+    p.add_argument("--no-period-two", action="store_true",
+                   help="do not follow period-2 gaits from period-doubling points")
+    p.set_defaults(func=cmd_branch)
+
+
+def cmd_branch(args) -> int:
+    from passivewalk.analyses.branches import walker_branch
+    from passivewalk.cli import UsageError, _changes
+    from passivewalk.model.parameters import PARAM_NAMES, get_preset
+    from passivewalk.solvers.branch import BranchSettings
+    from passivewalk.solvers.stepmap import Options
+
+    if args.param not in PARAM_NAMES:
+        raise UsageError(f"--param: unknown parameter {args.param!r}; known: "
+                         f"{', '.join(PARAM_NAMES)}")
+    if args.max_points < 1:
+        raise UsageError("--max-points must be >= 1")
+    changes = _changes(args.set)
+    try:
+        options = Options(rtol=args.rtol, atol=args.atol, allow_scuff=True)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    from passivewalk.analyses.branches import PARAM_BOUNDS
+    kw = {"bounds": PARAM_BOUNDS.get(args.param, (-math.inf, math.inf))}
+    if args.to is not None:
+        p0 = changes.get(args.param, getattr(get_preset(args.preset).params, args.param))
+        if args.to == p0:
+            raise UsageError(f"--to equals the starting value {args.param}={p0}")
+        kw.update(target=args.to, directions=(1 if args.to > p0 else -1,))
+    try:
+        settings = BranchSettings(max_points=args.max_points, ds_max=args.ds_max,
+                                  ds0=min(0.01, args.ds_max),
+                                  follow_period_doubling=not args.no_period_two, **kw)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    res = walker_branch(args.param, args.preset, changes, options=options, settings=settings)
+    keys = ("type", "param", "value", "eigenvalue", "angle", "state", "period", "branch_id",
+            "steps_per_period", "arclength", "located", "reason")
+    events = [{k: e.get(k) for k in keys} for e in res.events]
+    if args.json:
+        print(json.dumps(jsonable({"points": res.points, "events": events})))
+    else:
+        pts = res.points
+        print(f"{len(pts)} points along {args.param} "
+              f"({len({p['branch_id'] for p in pts})} branch(es)); events:")
+        print(f"  {'type':17s} {'branch':>6s} {'value':>16s} {'eigenvalue':>26s} {'angle':>9s}")
+        for e in sorted(events, key=lambda e: (e["branch_id"], e["arclength"])):
+            lam = e["eigenvalue"]
+            ang = f"{e['angle']:.6f}" if e["angle"] is not None else ""
+            print(f"  {e['type']:17s} {e['branch_id']:6d} {e['value']:16.10f} "
+                  f"{lam[0]:+12.9f}{lam[1]:+12.9f}i {ang:>9s}")
+            if e["type"] in ("lost", "end"):
+                print(f"      {e['reason']}")
+    ok = any(p["point_type"] == "seed" for p in res.points)
+    if not ok:
+        print(f"passivewalk: no gait at the seed: {res.events[0]['reason']}", file=sys.stderr)
+    return 0 if ok else 1
