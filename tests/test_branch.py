@@ -162,7 +162,7 @@ def test_neutral_saddle_is_not_neimark_sacker():
                              jacobian=np.array([[2 + self.mu + 2 * x[0], 0], [0, 0.5]]))
 
     res = continue_branch(BranchProblem(Saddle, 2, "mu"), [0.0, 0.0], -0.5,
-                          BranchSettings(max_points=40, bounds=(-1.0, 0.5)))
+                          BranchSettings(max_points=40, bounds=(-0.9, 0.5)))
     assert res.points and not _events(res, "neimark_sacker")
     ns_test = [p["test_neimark_sacker"] for p in res.points]
     assert min(ns_test) < 0 < max(ns_test)        # the test function did change sign
@@ -193,3 +193,15 @@ def test_target_ends_the_branch_exactly():
     end = _events(res, "end")
     assert len(end) == 1 and end[0]["value"] == pytest.approx(0.7, abs=1e-12)
     assert max(p["param_value"] for p in res.points) == pytest.approx(0.7, abs=1e-12)
+
+
+def test_event_just_before_the_target_is_not_skipped():
+    # Large steps: the predictor crosses the target (mu = 1.05) in the step that also
+    # crosses the period doubling at mu = 1; both must be located.
+    pr = BranchProblem(FoldMap, 2, "mu", n_trivial=1)
+    res = continue_branch(pr, [0.5, 0.0], 0.25,
+                          BranchSettings(target=1.05, directions=(1,), ds0=0.3, ds_max=0.5,
+                                         max_angle=1.0, follow_period_doubling=False))
+    pd = _events(res, "period_doubling")
+    assert len(pd) == 1 and abs(pd[0]["value"] - 1.0) < 1e-10
+    assert _events(res, "end")[0]["value"] == pytest.approx(1.05, abs=1e-12)

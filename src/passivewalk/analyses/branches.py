@@ -35,6 +35,7 @@ The walker's non-smooth boundaries (:func:`walker_boundaries`):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -117,8 +118,11 @@ def walker_branch(param: str, preset: str = "coleman2001", changes: dict | None 
     kw = {}
     if to is not None:
         kw = {"target": float(to), "directions": (1 if to >= p0 else -1,)}
-    kw.setdefault("bounds", PARAM_BOUNDS.get(param, (-math.inf, math.inf)))
+    natural = PARAM_BOUNDS.get(param, (-math.inf, math.inf))
+    kw.setdefault("bounds", natural)
     settings = settings or BranchSettings(max_points=max_points, **kw)
+    if settings.bounds == (-math.inf, math.inf):
+        settings = dataclasses.replace(settings, bounds=natural)
     return continue_branch(problem, x0, p0, settings)
 
 

@@ -486,6 +486,24 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
                                  f"max_points={settings.max_points} reached"))
             break
         X_pred = cur.X + ds * cur.t
+        end = _limit_crossed(problem, cur, X_pred, ds, settings)
+        if end is not None:
+            pt, reason = end
+            sig_b = float(cur.t @ (pt.X - cur.X))
+            if sig_b > 0:
+                for sig, kind, ept, ereason in _locate_events(problem, cur, pt, sig_b, settings,
+                                                              branch_id, direction):
+                    if kind == "end":
+                        continue
+                    if ept is None:
+                        events.append(_event(problem, kind, None, branch_id, direction, ereason,
+                                             located=False, fallback=pt))
+                        continue
+                    events.append(_event(problem, kind, ept, branch_id, direction, ereason))
+                    points.append(_record(problem, ept, branch_id, kind, direction))
+            events.append(_event(problem, "end", pt, branch_id, direction, reason))
+            points.append(_record(problem, pt, branch_id, "end", direction))
+            break
         try:
             new = _correct(problem, X_pred, cur.X, cur.t, ds, settings, cur.s + ds)
             dist = float(np.linalg.norm(new.X - X_pred))
@@ -537,6 +555,36 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
             ds = min(ds * settings.growth, settings.ds_max)
         cur = new
     return points, events
+
+
+def _limits(settings):
+    out = [("target", settings.target)] if settings.target is not None else []
+    return out + [("bound", v) for v in settings.bounds if math.isfinite(v)]
+
+
+def _limit_crossed(problem, cur: Point, X_pred, ds, settings):
+    """When the predictor steps over a target or bound (where the model may be
+    invalid, e.g. W < 0), the point *on* the limit: corrected with p fixed there.
+    Returns (point, reason) or None (no crossing, or no point there within the
+    branch-jump guard: the normal step then proceeds)."""
+    for name, v in _limits(settings):
+        if (cur.p - v) * (X_pred[-1] - v) >= 0 or cur.p == v:
+            continue
+        frac = (v - cur.p) / (X_pred[-1] - cur.p)
+        e_p = np.zeros_like(cur.X)
+        e_p[-1] = 1.0
+        guess = cur.X + frac * (X_pred - cur.X)
+        try:
+            pt = _correct(problem, guess, np.zeros_like(cur.X), e_p, v, settings, cur.s)
+            pt.t = _tangent(pt, cur.t)
+        except (_Fail, np.linalg.LinAlgError):
+            return None
+        dist = float(np.linalg.norm(pt.X - guess))
+        if dist > settings.max_corrector_distance * ds:
+            return None
+        pt.s = cur.s + float(np.linalg.norm(pt.X - cur.X))
+        return pt, f"parameter reached the {name} {problem.param_name}={v:.10g}"
+    return None
 
 
 def _duplicate(events, kind, arclength, settings) -> bool:
