@@ -3,7 +3,7 @@
     PYTHONPATH=src NUMBA_NUM_THREADS=1 python benchmarks/bench_branch.py [--param W] [--points 200]
 
 Budget (issue 10): <= 10 s.  Times the continuation from the paper's gait along the
-parameter (one direction, away from zero for W), all events located to 1e-13 in
+parameter (both directions by default, up to --points regular points each), all events located to 1e-13 in
 arclength; the numba kernels are compiled (or loaded from the cache) before timing.
 """
 
@@ -23,7 +23,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--param", default="W")
     ap.add_argument("--points", type=int, default=200)
-    ap.add_argument("--direction", type=int, default=1, choices=(1, -1))
+    ap.add_argument("--direction", type=int, default=0, choices=(1, -1, 0),
+                    help="1 or -1: one direction; 0 (default): both")
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args()
     pre = get_preset("coleman2001")
@@ -32,7 +33,8 @@ def main() -> None:
     for _ in range(a.repeats):
         t = time.perf_counter()
         res = walker_branch(a.param, settings=BranchSettings(
-            max_points=a.points, directions=(a.direction,), follow_period_doubling=False))
+            max_points=a.points, directions=(a.direction,) if a.direction else (1, -1),
+            follow_period_doubling=False))
         times.append(time.perf_counter() - t)
     regular = sum(p["point_type"] == "regular" for p in res.points)
     kinds = {}
