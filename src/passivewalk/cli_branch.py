@@ -35,6 +35,9 @@ def register(sub, add_model_args) -> None:
     p.add_argument("--ds-max", type=float, default=0.05, help="largest arclength step")
     p.add_argument("--no-period-two", action="store_true",
                    help="do not follow period-2 gaits from period-doubling points")
+    p.add_argument("--plot", metavar="STEM", default=None,
+                   help="also write STEM.png/.svg (bifurcation diagram) and "
+                        "STEM_eigenvalues.png/.svg (eigenvalue path)")
     p.set_defaults(func=cmd_branch)
 
 
@@ -72,6 +75,14 @@ def cmd_branch(args) -> int:
     keys = ("type", "param", "value", "eigenvalue", "angle", "state", "period", "branch_id",
             "steps_per_period", "arclength", "located", "reason")
     events = [{k: e.get(k) for k in keys} for e in res.events]
+    if args.plot:
+        from passivewalk.presentation.bifurcation import plot_bifurcation, plot_eigenvalue_path
+        title = f"{args.preset}" + (f" ({', '.join(args.set)})" if args.set else "")
+        written = plot_bifurcation(res.points, res.events, args.plot, title=title)
+        written += plot_eigenvalue_path(res.points, res.events, f"{args.plot}_eigenvalues",
+                                        title=title)
+        for w in written:
+            print(w, file=sys.stderr)
     if args.json:
         print(json.dumps(jsonable({"points": res.points, "events": events})))
     else:
