@@ -365,7 +365,8 @@ def _event(problem, kind, pt: Point | None, branch_id, direction, reason, *, loc
          "arclength": direction * src.s, "branch_id": branch_id,
          "steps_per_period": problem.steps_per_period, "located": bool(located),
          "reason": reason, "max_abs_eigenvalue": src.max_abs_eigenvalue,
-         "min_clearance": src.min_clearance, "min_normal_force": src.min_normal_force}
+         "min_clearance": src.min_clearance, "min_normal_force": src.min_normal_force,
+         "tangent": [float(v) for v in src.t]}
     if problem.describe is not None:
         d["params"] = problem.describe(src.p)
     return d
