@@ -201,7 +201,17 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
             if kind == "end":
                 stop = True
                 break
+            why = problem.stop(cur, pt) if problem.stop is not None else None
+            if why is not None:          # e.g. a period-2 branch at a period-1 gait
+                events.append(_event(problem, "end", pt, branch_id, direction, why))
+                stop = True
+                break
         if stop:
+            break
+        why = problem.stop(cur, new) if problem.stop is not None else None
+        if why is not None:
+            events.append(_event(problem, "end", new, branch_id, direction, why))
+            points.append(_record(problem, new, branch_id, "end", direction))
             break
         points.append(_record(problem, new, branch_id, "regular", direction))
         n_pts += 1
@@ -284,8 +294,10 @@ def continue_branch(problem: BranchProblem, x0, p0: float,
         events += evs
     if settings.follow_period_doubling and problem.steps_per_period == 1:
         next_id = 1
-        for e in [e for e in events if e["type"] == "period_doubling" and e["located"]]:
-            res = switch_period_doubling(problem, e, settings, next_id)
+        pds = sorted([e for e in events if e["type"] == "period_doubling" and e["located"]],
+                     key=lambda e: abs(e["arclength"]))
+        for e in pds[:settings.period_two_max_branches]:
+            res = switch_period_doubling(problem, e, settings, next_id, pds)
             points += res.points
             events += res.events
             next_id += 1
@@ -293,23 +305,53 @@ def continue_branch(problem: BranchProblem, x0, p0: float,
     return BranchResult(points, events, problem.param_name)
 
 
-def period_two_problem(problem: BranchProblem) -> BranchProblem:
-    """The same family with P replaced by P o P (fixed points: period-2 gaits)."""
+def period_two_problem(problem: BranchProblem, min_distance: float = 1e-7,
+                       origins: list | None = None, radius: float = 1e-2) -> BranchProblem:
+    """The same family with P replaced by P o P (fixed points: period-2 gaits).
+
+    Its branch ends (a) at a period-1 gait (|P(x) - x| < ``min_distance``), or (b)
+    when a step passes within ``radius`` (plus 5 % of the step) of one of
+    ``origins``, the period-doubling points (x*, p*) of the period-1 branch: there
+    the period-2 branch meets the period-1 branch (a pitchfork of P o P, where the
+    parameter turns back without a fold) and would trace the same orbits again with
+    the two steps swapped.  Points within 10 ``radius`` of arclength from the start
+    are not checked (the branch starts next to its own origin)."""
     make = problem.make_model
+
+    def stop(prev, pt) -> str | None:
+        r = make(pt.p).step(pt.x, ground_tol=np.inf)
+        if r.success:
+            gap = float(np.max(np.abs(np.asarray(r.state, float) - pt.x)))
+            if gap < min_distance:
+                return (f"period-2 branch rejoined a period-1 gait (|P(x) - x| = {gap:.2g}) "
+                        f"at {problem.param_name}={pt.p:.10g}")
+        for origin in (origins or []) if pt.s > 10 * radius else []:
+            a, b = prev.X, pt.X
+            seg = b - a
+            u = float(np.clip((origin - a) @ seg / max(seg @ seg, 1e-300), 0.0, 1.0))
+            d = float(np.linalg.norm(a + u * seg - origin))
+            if d < radius + 0.05 * float(np.linalg.norm(seg)):
+                return (f"period-2 branch reached the period-1 branch at its period-doubling "
+                        f"point {problem.param_name}={origin[-1]:.10g} (distance {d:.2g})")
+        return None
+
     return dataclasses.replace(problem, make_model=lambda p: Iterated(make(p), 2),
-                               steps_per_period=2 * problem.steps_per_period)
+                               steps_per_period=2 * problem.steps_per_period, stop=stop)
 
 
 def switch_period_doubling(problem: BranchProblem, event: dict, settings: BranchSettings,
-                           branch_id: int) -> BranchResult:
+                           branch_id: int, all_pd: list | None = None) -> BranchResult:
     """Branch switching at a located period-doubling point (x*, p*): the real
     eigenvector v of J(x*) for lambda = -1 is an eigenvector of J^2 for +1, along
     which the period-2 branch of P o P leaves (a pitchfork of P o P).  The seed is
     corrected on the hyperplane v . (x - x*) = eps (eps = ``period_doubling_offset``),
     checked to be no fixed point of P (|P(x) - x| > ``period_two_min_distance``), and
     followed away from the period-1 branch."""
-    p2 = period_two_problem(problem)
     xs, ps = np.asarray(event["state"], float), float(event["value"])
+    origins = [np.concatenate([np.asarray(e["state"], float), [float(e["value"])]])
+               for e in (all_pd or [event])]
+    p2 = period_two_problem(problem, settings.period_two_min_distance, origins=origins,
+                            radius=10 * settings.period_doubling_offset)
     lost = {"type": "lost", "param": problem.param_name, "value": ps,
             "eigenvalue": event["eigenvalue"], "angle": None, "state": event["state"],
             "period": float("nan"), "arclength": 0.0, "branch_id": branch_id,

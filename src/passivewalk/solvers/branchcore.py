@@ -133,6 +133,9 @@ class BranchProblem:
     boundaries: tuple[Boundary, ...] = ()
     steps_per_period: int = 1
     fd_step: float = 1e-5
+    #: stop(previous point, point) -> a reason to end the branch at the point, or
+    #: None (e.g. a period-2 branch back at a period-1 gait).
+    stop: Callable[["Point", "Point"], str | None] | None = None
 
 
 @dataclass(frozen=True)
@@ -155,6 +158,8 @@ class BranchSettings:
     follow_period_doubling: bool = True
     period_doubling_offset: float = 1e-3
     period_two_min_distance: float = 1e-7
+    #: period-2 branches followed: from the period-doubling points nearest the seed
+    period_two_max_branches: int = 2
 
     def __post_init__(self):
         if not (0 < self.ds_min <= self.ds0 <= self.ds_max):
