@@ -52,3 +52,32 @@ def test_walker_period_two_gait():
         assert x1.success and x2.success
         assert np.max(np.abs(x2.state - x)) < 1e-10          # fixed point of P o P
         assert np.max(np.abs(x1.state - x)) > 1e-5           # not of P: left != right step
+
+
+def test_run_branch_spec_and_tables(tmp_path):
+    from passivewalk.analyses.branches import events_table, points_table, run_branch
+    points, events = run_branch({"param": "W", "to": 0.30, "max_points": 50})
+    ev = {e["type"]: e for e in events}
+    assert ev["end"]["value"] == pytest.approx(0.30, abs=1e-12)
+    assert ev["neimark_sacker"]["value"] == pytest.approx(0.3196552519, abs=1e-8)
+    assert all(0.30 - 1e-12 <= p["W"] <= 0.3624 + 1e-12 for p in points)
+    pt, et = points_table(points), events_table(events)
+    pt.to_parquet(tmp_path / "p.parquet")
+    et.to_parquet(tmp_path / "e.parquet")
+    import pandas as pd
+    back = pd.read_parquet(tmp_path / "p.parquet")
+    assert len(back) == len(points) and {"phi", "dtheta_sw", "ev0_re", "ev6_im", "W",
+                                         "stable", "point_type"} <= set(back.columns)
+    assert set(pd.read_parquet(tmp_path / "e.parquet")["type"]) == set(ev)
+
+
+def test_grazing_curve_points_are_on_the_boundary():
+    from passivewalk.analyses.branches import walker_boundary
+    cur = walker_boundary("grazing", "alpha", "W", np.linspace(0.3624, 0.38, 4), direction=1)
+    assert cur.status == "ok", cur.reason
+    assert len(cur.points) == 4
+    for p in cur.points:
+        assert abs(p["min_clearance"]) < 1e-9          # the swing foot just touches
+        assert p["params"]["W"] == pytest.approx(p["q"], abs=1e-15)
+    alphas = [p["value"] for p in cur.points]
+    assert all(a < b for a, b in zip(alphas, alphas[1:]))   # moves with W (measured trend)

@@ -47,6 +47,7 @@ from passivewalk.solvers.branch import (Boundary, BranchProblem, BranchResult, B
 from passivewalk.solvers.stepmap import Options, Walker
 
 __all__ = ["walker_problem", "walker_boundaries", "walker_branch", "run_branch",
+           "points_table", "events_table", "walker_boundary", "PARAM_BOUNDS",
            "static_margin", "STATE_NAMES"]
 
 #: Natural ends of a branch (the parameter's validity range): the branch ends
@@ -148,3 +149,72 @@ def run_branch(spec: dict) -> tuple[list[dict], list[dict]]:
     res = walker_branch(spec["param"], spec.get("preset", "coleman2001"), spec.get("set"),
                         options=options, settings=settings)
     return res.points, res.events
+
+
+def points_table(points: list[dict]):
+    """Points as a flat DataFrame (one row per point, Parquet-ready): the state as
+    columns ``phi`` ... ``dtheta_sw``, eigenvalue i as ``ev{i}_re``/``ev{i}_im`` (largest
+    modulus first, nontrivial only), the trivial one as ``trivial_ev_re``/``_im``."""
+    import pandas as pd
+    rows = []
+    for p in points:
+        r = {k: v for k, v in p.items() if k not in ("state", "eigenvalues", "trivial_eigenvalues")}
+        for name, v in zip(STATE_NAMES, p["state"]):
+            r[name] = v
+        for i, (re, im) in enumerate(p["eigenvalues"]):
+            r[f"ev{i}_re"], r[f"ev{i}_im"] = re, im
+        if p["trivial_eigenvalues"]:
+            r["trivial_ev_re"], r["trivial_ev_im"] = p["trivial_eigenvalues"][0]
+        rows.append(r)
+    return pd.DataFrame(rows)
+
+
+def events_table(events: list[dict]):
+    """Events as a flat DataFrame: ``eigenvalue_re``/``_im``, the state as columns,
+    ``angle`` NaN where not defined; the parameters dict and tangent dropped."""
+    import pandas as pd
+    rows = []
+    for e in events:
+        r = {k: v for k, v in e.items() if k not in ("state", "eigenvalue", "params", "tangent")}
+        r["angle"] = float("nan") if e.get("angle") is None else e["angle"]
+        r["eigenvalue_re"], r["eigenvalue_im"] = e["eigenvalue"]
+        for name, v in zip(STATE_NAMES, e["state"]):
+            r[name] = v
+        rows.append(r)
+    return pd.DataFrame(rows)
+
+
+def walker_boundary(kind: str, param: str, q_name: str, q_values, preset: str = "coleman2001",
+                    changes: dict | None = None, *, direction: int | None = None,
+                    options: Options | None = None, max_points: int = 200):
+    """The boundary curve of ``kind`` in (q_name, param): the event of that kind nearest
+    the seed on the branch along ``param`` (``direction`` +1/-1 to pick a side) at the
+    preset (+ ``changes``; ``q_name`` taken from ``q_values[0]``), followed through
+    ``q_values``.  Returns a :class:`~passivewalk.solvers.boundary.BoundaryCurve`
+    (status "lost" with a reason when no such event exists)."""
+    from passivewalk.solvers.boundary import BoundaryCurve, follow_boundary
+    options = options or Options(allow_scuff=True)
+    q_values = [float(q) for q in q_values]
+    changes = dict(changes or {}, **{q_name: q_values[0]})
+    pre = get_preset(preset)
+    if changes.get(q_name) == getattr(pre.params, q_name):
+        changes.pop(q_name)
+    dirs = (direction,) if direction else (1, -1)
+    res = walker_branch(param, preset, changes, options=options,
+                        settings=BranchSettings(max_points=max_points, directions=dirs,
+                                                follow_period_doubling=False))
+    cands = [e for e in res.events if e["type"] == kind and e["located"] and e["branch_id"] == 0]
+    if not cands:
+        return BoundaryCurve(kind, q_name, [], "lost",
+                             f"no {kind} event on the branch along {param}")
+    ev = min(cands, key=lambda e: abs(e["arclength"]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        base = pre.params.replace(**changes)
+
+    def make_problem(q):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ParameterWarning)
+            return walker_problem(base.replace(**{q_name: q}), param, options)
+
+    return follow_boundary(make_problem, kind, ev, q_values, q_name=q_name)
