@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from passivewalk.solvers.boundary import follow_boundary
-from passivewalk.solvers.branch import BranchProblem, BranchSettings, MapResult, continue_branch
+from passivewalk.solvers.branch import BranchProblem, BranchSettings, continue_branch
 
 from test_branch import DelayedLogistic, FoldMap
 

@@ -24,3 +24,12 @@ def test_branch_bad_input(capsys):
     assert main(["branch", "--param", "nope"]) == 2
     assert "unknown parameter" in capsys.readouterr().err
     assert main(["branch", "--param", "W", "--to", "0.3624"]) == 2
+
+
+def test_branch_text_and_plot(tmp_path, capsys):
+    stem = tmp_path / "zcm"
+    rc = main(["branch", "--param", "Zcm", "--to", "0.12", "--no-period-two", "--plot", str(stem)])
+    out = capsys.readouterr().out
+    assert rc == 0 and "neimark_sacker" not in out and "static_stability" in out
+    for name in ("zcm.png", "zcm.svg", "zcm_eigenvalues.png", "zcm_eigenvalues.svg"):
+        assert (tmp_path / name).stat().st_size > 1000

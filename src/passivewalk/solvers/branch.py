@@ -61,9 +61,7 @@ def _locate_events(problem, a: Point, b: Point, ds, settings, branch_id, directi
             checks.append((bd.name, (lambda sig, k=bd.name: point_at(sig).tests[k]),
                            f"{bd.name}: boundary function crosses 0 "
                            f"({a.tests[bd.name]:.3g} -> {b.tests[bd.name]:.3g})"))
-    limits = [("target", settings.target)] if settings.target is not None else []
-    limits += [("bound", v) for v in settings.bounds if math.isfinite(v)]
-    for name, v in limits:
+    for name, v in _limits(settings):
         if np.sign(a.p - v) != np.sign(b.p - v):
             checks.append(("end", param_fn(v), f"parameter reached the {name} "
                                                f"{problem.param_name}={v:.10g}"))
@@ -78,17 +76,13 @@ def _locate_events(problem, a: Point, b: Point, ds, settings, branch_id, directi
             kind, reason = "branch_point", _MEANING["branch_point"]
         if kind == "neimark_sacker" and not is_neimark_sacker(pt.nontrivial):
             continue      # neutral saddle (lambda_i lambda_j = 1, both real): not a bifurcation
-        if kind in problem_boundary_names(problem):
+        if kind in {bd.name for bd in problem.boundaries}:
             scale = max(abs(a.tests[kind]), abs(b.tests[kind]))
             if abs(pt.tests[kind]) > 1e-6 * max(scale, 1.0):
                 continue  # a jump of the boundary function, not a crossing
         found.append((z.sigma, kind, pt, f"{reason}; {z.reason}"))
     found.sort(key=lambda f: f[0])
     return found
-
-
-def problem_boundary_names(problem) -> set[str]:
-    return {b.name for b in problem.boundaries}
 
 
 def _locate_loss(problem, cur: Point, sig_fail: float, status: str, settings):
