@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from passivewalk.cli import UsageError, _value_options, build_parser, join_negative_values, main
+from passivewalk.cli.main import UsageError, _value_options, build_parser, join_negative_values, main
 
 COMMANDS = ["reproduce", "fixed-point", "step", "bench", "plot-gait", "basin-slice"]
 

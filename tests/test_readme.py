@@ -46,7 +46,7 @@ def _commands() -> list:
         if cmd in SKIPPED:
             cases.append(pytest.param(cmd, marks=pytest.mark.skip(reason=SKIPPED[cmd])))
         elif cmd == "passivewalk <command> --help":
-            from passivewalk.cli import build_parser
+            from passivewalk.cli.main import build_parser
             sub = next(a for a in build_parser()._actions if a.choices)
             cases += [f"passivewalk {c} --help" for c in sub.choices]
         else:

@@ -300,7 +300,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_basin_slice)
 
-    from passivewalk.cli_branch import register as register_branch
+    from passivewalk.cli.branch import register as register_branch
     register_branch(sub, _add_model_args)
     return ap
 

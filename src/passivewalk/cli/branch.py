@@ -1,6 +1,6 @@
 """``passivewalk branch``: a branch of gaits along one parameter with its events.
 
-Kept apart from cli.py (which only registers it): the parser lines and the command.
+Kept apart from cli/main.py (which only registers it): the parser lines and the command.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ def register(sub, add_model_args) -> None:
 
 def cmd_branch(args) -> int:
     from passivewalk.analyses.branches import walker_branch
-    from passivewalk.cli import UsageError, _changes
+    from passivewalk.cli.main import UsageError, _changes
     from passivewalk.model.parameters import PARAM_NAMES, get_preset
     from passivewalk.solvers.branch import BranchSettings
     from passivewalk.solvers.stepmap import Options
