@@ -20,6 +20,7 @@ from typing import Callable
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import brentq
 
 from passivewalk.model.dynamics import foot_height, foot_height_gradient, foot_height_rate, normal_force, rhs
 from passivewalk.model.names import STATE_NAMES
@@ -137,7 +138,6 @@ def project_to_section(x, params: Parameters | np.ndarray, *, solve_for="theta_s
     the dynamics are finite and the stance normal force is positive; a state
     failing any is returned with ``valid=False`` and the reason.
     """
-    from scipy.optimize import brentq
 
     p = params.as_array() if isinstance(params, Parameters) else np.asarray(params, float)
     x = np.array(x, dtype=np.float64)
