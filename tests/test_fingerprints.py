@@ -93,3 +93,8 @@ def test_edit_of_the_figure_code_reruns_figures_and_report_only(touched, tmp_pat
     src = _edited_copy(tmp_path, "figures_edit", "presentation/figures.py")
     planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
     assert planned == FIGURES | {"report"}, planned
+
+
+def test_without_an_edit_nothing_reruns(touched):
+    """The control: the touched outputs are up to date for the unedited code."""
+    assert _planned_rules(_snakemake(touched, SRC, "-n").stdout) == set()
