@@ -15,7 +15,7 @@ retries: 1
 keep-going: true
 rerun-incomplete: true
 default-resources:
-  slurm_partition: "standard"
+  # slurm_partition: "standard"   # unset: the cluster's default partition
   # slurm_account: "my_account"
   runtime: 10               # minutes
   mem_mb: 1000

@@ -1,0 +1,297 @@
+"""The workflow on a real SLURM cluster: workflow/profiles/slurm with the executor plugin.
+
+A one-node cluster on this machine (scripts/slurm/local-cluster.sh: munged,
+slurmctld and slurmd from Debian's packages, loopback only) is started for the
+session, unless it already runs, and stopped afterwards if this session started
+it.  The tests are skipped, with the script's reason, only where it cannot run
+(not root, SLURM absent and no apt-get, a foreign /etc/slurm/slurm.conf).
+
+* The CI study (.test/config/config.yaml) through ``--workflow-profile
+  workflow/profiles/slurm``: every rule that is not a ``localrule`` is a SLURM
+  job (sbatch, then the plugin's job step srun's the rule); its aggregated
+  results are compared with the committed expected results exactly as the
+  local CI study is (tests/test_workflow.py: rows sorted, floats to 1e-9).
+* A fault: a grid-column job (31 rows) is cancelled by the scheduler
+  (``scancel``) while it computes; Snakemake (``retries: 1`` in the profile)
+  submits it again, no partial or temporary file is left, and its result is
+  identical (same content and metadata) to an uninterrupted local run's.  (The
+  SLURM run starts from a copy of the local run minus that column's file, so
+  that it has one job to do.)
+
+Job states come from ``squeue`` (``--slurm-status-command squeue``; the test
+cluster has no accounting, see the script).  Every Snakemake run is under
+``timeout -k``, and jobs of a test's working directory that are still queued
+after a run are cancelled, so a hang cannot eat the CI budget.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from passivewalk import dataset as D
+from passivewalk import study as S
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "scripts" / "slurm" / "local-cluster.sh"
+PROFILE = ROOT / "workflow" / "profiles" / "slurm"
+TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
+EXPECTED = ROOT / ".test" / "expected"
+
+pytestmark = [pytest.mark.slurm, pytest.mark.slow]
+
+#: Seconds a whole Snakemake run may take before ``timeout`` kills it.
+RUN_TIMEOUT = 900
+
+
+def _script(cmd: str, timeout: float) -> subprocess.CompletedProcess:
+    return subprocess.run(["bash", str(SCRIPT), cmd], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+@pytest.fixture(scope="session")
+def cluster():
+    """A running one-node SLURM cluster (started here, and stopped, if needed)."""
+    check = _script("check", 60)
+    if check.returncode != 0:
+        pytest.skip(f"no local SLURM test cluster: {(check.stdout + check.stderr).strip()}")
+    # The plugin is a [test] dependency: its absence is a failure, not a skip.
+    import snakemake_executor_plugin_slurm  # noqa: F401
+    started = _script("status", 60).returncode != 0
+    if started:
+        t0 = time.perf_counter()
+        r = _script("start", 1200)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+        print(f"SLURM cluster set up in {time.perf_counter() - t0:.1f} s")
+    yield
+    if started:
+        r = _script("stop", 120)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+
+
+def _jobs(workdir: Path) -> list[dict[str, str]]:
+    """SLURM jobs (any state, as long as squeue keeps them) submitted from workdir."""
+    r = subprocess.run(["squeue", "--states=all", "--noheader", "--format=%i|%T|%k|%Z"],
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+    out = []
+    for line in r.stdout.splitlines():
+        jobid, state, comment, wd = line.split("|", 3)
+        if Path(wd) == workdir:
+            out.append({"id": jobid, "state": state, "comment": comment})
+    return out
+
+
+def _cancel_leftovers(workdir: Path) -> None:
+    ids = [j["id"] for j in _jobs(workdir) if j["state"] in ("PENDING", "RUNNING",
+                                                             "CONFIGURING", "SUSPENDED")]
+    if ids:
+        subprocess.run(["scancel", *ids], timeout=30)
+
+
+def _processes_of_job(jobid: str) -> list[int]:
+    """PIDs of processes on this machine that belong to SLURM job ``jobid``."""
+    pids = []
+    for env in Path("/proc").glob("[0-9]*/environ"):
+        try:
+            if f"SLURM_JOB_ID={jobid}".encode() in env.read_bytes().split(b"\0"):
+                pids.append(int(env.parent.name))
+        except OSError:
+            pass
+    return pids
+
+
+def _strays_after_cancel(jobid: str, grace: float = 20.0) -> list[int]:
+    """Processes of a cancelled job still alive after ``grace`` seconds (killed, then
+    returned: they were started by this test's job)."""
+    end = time.monotonic() + grace
+    while (pids := _processes_of_job(jobid)) and time.monotonic() < end:
+        time.sleep(0.5)
+    for pid in pids:
+        try:
+            os.kill(pid, 9)
+        except ProcessLookupError:
+            pass
+    return pids
+
+
+def _command(workdir: Path, *args: str) -> list[str]:
+    return ["timeout", "-k", "10", str(RUN_TIMEOUT),
+            sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+            "--directory", str(workdir), "--workflow-profile", str(PROFILE),
+            # the test cluster has no accounting: states from squeue (MinJobAge = 3600 s)
+            "--slurm-status-command", "squeue",
+            "--slurm-init-seconds-before-status-checks", "2", *args]
+
+
+def _workdir(tmp_path_factory, name: str, config: dict) -> Path:
+    d = tmp_path_factory.mktemp(name)
+    (d / "config").mkdir()
+    (d / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    return d.resolve()
+
+
+def _ci_config() -> dict:
+    return yaml.safe_load(TEST_CONFIG.read_text())
+
+
+@pytest.fixture(scope="module")
+def slurm_run(cluster, tmp_path_factory):
+    """The CI study, every non-local job on SLURM."""
+    d = _workdir(tmp_path_factory, "slurm_ci", _ci_config())
+    t0 = time.perf_counter()
+    try:
+        r = subprocess.run(_command(d), capture_output=True, text=True,
+                           timeout=RUN_TIMEOUT + 60)
+    finally:
+        _cancel_leftovers(d)
+    seconds = time.perf_counter() - t0
+    assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-4000:]
+    print(f"CI study on SLURM: {seconds:.1f} s")
+    return d, r.stdout + r.stderr
+
+
+def test_ci_study_on_slurm_matches_expected(slurm_run):
+    d, out = slurm_run
+    cfg = _ci_config()
+    studies = S.load_studies(cfg)
+    # Same comparisons as the local CI study (tests/test_workflow.py).
+    for name in studies:
+        actual = D.read_table(d / "results" / "studies" / f"{name}.parquet")
+        expected = D.read_csv(EXPECTED / f"{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9) == []
+    for name in S.load_basins(cfg, studies):
+        actual = D.read_table(d / "results" / "basins" / f"{name}.parquet")
+        expected = D.read_csv(EXPECTED / f"basin_{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9, keys=("i_a", "i_b")) == []
+    for name in S.load_rays(cfg, studies):
+        actual = D.read_table(d / "results" / "basins" / "rays" / f"{name}.parquet")
+        expected = D.read_csv(EXPECTED / f"rays_{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9, keys=("ray",)) == []
+    actual = D.read_table(d / "results" / "basins" / "summary.parquet")
+    expected = D.read_csv(EXPECTED / "basin_summary.csv")
+    assert D.compare_tables(actual, expected, tol=1e-9, keys=("kind", "name")) == []
+    for name in S.load_gaits(cfg, studies):
+        actual = D.read_table(d / "results" / "gaits" / f"{name}_decay.parquet")
+        expected = D.read_csv(EXPECTED / f"decay_{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9, keys=("label", "step")) == []
+    assert (d / "results" / "report.html").is_file()
+
+
+def test_jobs_ran_as_slurm_jobs(slurm_run):
+    """The computing rules were SLURM jobs (not local), all completed, with the
+    profile's threads; no job is left in the queue."""
+    d, out = slurm_run
+    jobs = _jobs(d)
+    rules = {j["comment"].split("_wildcards_")[0].removeprefix("rule_") for j in jobs}
+    assert {"warm_cache", "seed", "spine", "column", "basin_slice", "ray_batch"} <= rules
+    assert all(j["state"] == "COMPLETED" for j in jobs), jobs
+    assert "threads=2" in (d / "logs" / "tiny" / "col=1.log").read_text()
+    assert "has been submitted with SLURM jobid" in out
+
+
+def _fault_config() -> dict:
+    """The CI study's ``tiny`` grid with 31 hip widths instead of 3 (a column job
+    computes for about a second: time to cancel it mid-run), no figures."""
+    cfg = _ci_config()
+    cfg["studies"]["tiny"]["grid"][1]["count"] = 31
+    cfg["figures"] = False
+    return cfg
+
+
+#: The grid column cancelled in the fault test (31 rows; col 0 is past a fold).
+FAULT_COL = 1
+TARGET = f"results/dataset/study=tiny/col={FAULT_COL}/part-0.parquet"
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    """The fault config's column FAULT_COL (and what it needs: warm cache, seed,
+    spine), uninterrupted, on this machine without SLURM."""
+    d = _workdir(tmp_path_factory, "local_fault", _fault_config())
+    cmd = ["timeout", "-k", "10", str(RUN_TIMEOUT), sys.executable, "-m", "snakemake",
+           "--snakefile", str(ROOT / "Snakefile"), "--directory", str(d), TARGET,
+           "--cores", "2", "--set-threads", "column=2", "spine=2"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=RUN_TIMEOUT + 60)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return d
+
+
+@pytest.fixture(scope="module")
+def cancelled_run(cluster, local_run, tmp_path_factory):
+    """A copy of the local run without column FAULT_COL's file (so that only that
+    job is to do), run on SLURM; the job is scancel'ed while it computes (its log
+    has a row, its Parquet file does not exist yet)."""
+    d = tmp_path_factory.mktemp("slurm_fault").resolve() / "w"
+    shutil.copytree(local_run, d, symlinks=True)     # keeps mtimes: nothing else reruns
+    (d / TARGET).unlink()
+    log = d / "logs" / "tiny" / f"col={FAULT_COL}.log"
+    log.unlink()
+    out = open(d / "snakemake.out", "w")
+    proc = subprocess.Popen(_command(d, TARGET), stdout=out, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+    killed = None
+    try:
+        deadline = time.monotonic() + RUN_TIMEOUT
+        while proc.poll() is None and time.monotonic() < deadline and killed is None:
+            if log.exists() and "row=" in log.read_text() and not (d / TARGET).exists():
+                job = [j for j in _jobs(d) if j["state"] == "RUNNING"
+                       and j["comment"] == f"rule_column_wildcards_tiny_{FAULT_COL}"]
+                if job:
+                    subprocess.run(["scancel", job[0]["id"]], check=True, timeout=30)
+                    killed = {"jobid": job[0]["id"], "part_existed": (d / TARGET).exists(),
+                              "log_rows": log.read_text().count("row=")}
+            time.sleep(0.05)
+        proc.wait(timeout=max(1.0, deadline - time.monotonic()) + 30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, 9)
+            proc.wait(timeout=30)
+        out.close()
+        _cancel_leftovers(d)
+    if killed is not None:
+        killed["strays"] = _strays_after_cancel(killed["jobid"])
+    return d, killed, proc.returncode, (d / "snakemake.out").read_text()
+
+
+def test_cancelled_job_is_rerun(cancelled_run):
+    d, killed, rc, out = cancelled_run
+    assert killed is not None, "the column job could not be cancelled mid-run:\n" + out[-3000:]
+    assert killed["log_rows"] >= 1 and not killed["part_existed"]
+    assert rc == 0, out[-4000:]
+    states = {j["id"]: j["state"] for j in _jobs(d)}
+    # Only that job was to do; the scheduler killed it (it did not complete), and
+    # Snakemake submitted it again.
+    assert states[killed["jobid"]] == "CANCELLED", states
+    assert sorted(states.values()) == ["CANCELLED", "COMPLETED"], states
+    assert all(j["comment"] == f"rule_column_wildcards_tiny_{FAULT_COL}" for j in _jobs(d))
+    assert "Trying to restart job" in out, out[-3000:]
+    # Every process of the cancelled job ended (with proctrack/linuxproc, an inner
+    # snakemake re-parented to init could survive scancel, hung).
+    assert killed["strays"] == []
+
+
+def test_cancelled_run_leaves_no_partial_files(cancelled_run):
+    d, killed, rc, out = cancelled_run
+    assert killed is not None and rc == 0
+    hidden = [p for p in (d / "results").rglob("*") if p.name.startswith(".")]
+    assert hidden == []
+    for p in (d / "results").rglob("*.parquet"):
+        assert D.read_table(p).num_rows >= 1, p
+
+
+def test_cancelled_run_results_identical_to_uninterrupted(cancelled_run, local_run):
+    d, killed, rc, out = cancelled_run
+    assert killed is not None and rc == 0
+    a, b = D.read_table(d / TARGET), D.read_table(local_run / TARGET)
+    assert a.num_rows == 31
+    assert D.tables_equal(a, b)
+    ma, mb = D.read_metadata(a), D.read_metadata(b)
+    assert ma == mb
