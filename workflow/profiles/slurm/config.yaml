@@ -1,7 +1,13 @@
-# Example SLURM profile (adapt partition/account/limits to your cluster):
+# SLURM profile for snakemake-executor-plugin-slurm 2.x (adapt partition,
+# account and limits to your cluster; see README "Profiles and clusters"):
 #
 #   pip install snakemake-executor-plugin-slurm
 #   snakemake --workflow-profile workflow/profiles/slurm
+#
+# Tested on a one-node cluster (scripts/slurm/local-cluster.sh, tests/test_slurm.py)
+# with `--slurm-status-command squeue --slurm-init-seconds-before-status-checks 2`
+# added on the command line, as that cluster has no accounting (sacct).
+# slurm_account is validated with sacctmgr: set it only where accounting runs.
 #
 # Every job imports passivewalk, so the package must be installed in the
 # environment the jobs start in (or use --software-deployment-method conda
