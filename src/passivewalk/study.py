@@ -52,7 +52,7 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from passivewalk import __version__
+from passivewalk import __version__, progress
 from passivewalk.solvers.continuation import continue_gait
 from passivewalk.dataset import (N_EIG, STATE_NAMES, compare_tables, config_hash,
                       git_info, read_metadata, read_table, records_to_table,
@@ -815,6 +815,7 @@ def follow_branch(study: Study, start_params: Parameters, start_state: np.ndarra
         rec["seconds"] = time.perf_counter() - t0
         log.info("%s: %s", t.label, _describe(rec))
         out.append(rec)
+        progress.tick()
     return out
 
 
@@ -829,6 +830,7 @@ def _split(values: Sequence[float], v0: float) -> tuple[list[int], list[int]]:
 def _run_branches(study: Study, p0: Parameters, x0: np.ndarray, label: str,
                   branches: Sequence[Sequence[Target]], threads: int) -> list[dict]:
     branches = [b for b in branches if b]
+    progress.track(sum(map(len, branches)), log, label=f"from {label}")
     n = max(1, min(int(threads), len(branches)))
     if n == 1:
         results = [follow_branch(study, p0, x0, label, b) for b in branches]
