@@ -16,7 +16,7 @@ import pytest
 
 from passivewalk._fingerprint import PACKAGE_ROOT, imports_of
 
-RANKS = {"_cache": 0, "_files": 0, "_fingerprint": 0, "model": 1, "solvers": 2, "analyses": 3,
+RANKS = {"_cache": 0, "_files": 0, "_fingerprint": 0, "progress": 0, "model": 1, "solvers": 2, "analyses": 3,
          "study": 4, "presentation": 5, "jobs": 6, "cli": 7, "__main__": 7}
 FACADE_RANK = 3
 

@@ -31,6 +31,7 @@ import numba
 import numpy as np
 from joblib import Parallel, delayed
 
+from passivewalk import progress
 from passivewalk.analyses.gait import solve_gait
 from passivewalk.model.parameters import ParameterError, Parameters, ParameterWarning, get_preset
 from passivewalk.solvers.continuation import continue_gait
@@ -94,6 +95,7 @@ def follow_branch(study: Study, start_params: Parameters, start_state: np.ndarra
         rec["seconds"] = time.perf_counter() - t0
         log.info("%s: %s", t.label, describe(rec))
         out.append(rec)
+        progress.tick()
     return out
 
 
@@ -108,6 +110,7 @@ def split_branches(values: Sequence[float], v0: float) -> tuple[list[int], list[
 def _run_branches(study: Study, p0: Parameters, x0: np.ndarray, label: str,
                   branches: Sequence[Sequence[Target]], threads: int) -> list[dict]:
     branches = [b for b in branches if b]
+    progress.track(sum(map(len, branches)), log, label=f"from {label}")
     n = max(1, min(int(threads), len(branches)))
     if n == 1:
         results = [follow_branch(study, p0, x0, label, b) for b in branches]
