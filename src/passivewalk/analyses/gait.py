@@ -9,14 +9,14 @@ dataset row is :func:`passivewalk.study.rows.gait_record` of the same solution.
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from passivewalk.solvers.continuation import ContinuationResult, continue_gait
-from passivewalk.solvers.fixedpoint import DEFAULT_FD_STEP, FixedPointResult, find_fixed_point
+from passivewalk.solvers.fixedpoint import (DEFAULT_FD_STEP, FixedPointResult, find_fixed_point,
+                                            with_metrics)
 from passivewalk.model.parameters import ParameterWarning, Parameters, get_preset
 from passivewalk.solvers.stepmap import Options, Walker
 
@@ -63,10 +63,9 @@ def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = N
     """
     sol = _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress,
                       tol, max_rel_step, min_ds)
-    fp = sol.fixed_point
-    if metrics and sol.status == "ok" and fp.metrics is None:
-        m = Walker(sol.params, options or Options()).gait_metrics(fp.state)
-        sol = GaitSolution(sol.params, dataclasses.replace(fp, metrics=m), sol.continuation)
+    if metrics and sol.status == "ok":
+        fp = with_metrics(Walker(sol.params, options or Options()), sol.fixed_point)
+        sol = GaitSolution(sol.params, fp, sol.continuation)
     return sol
 
 

@@ -27,7 +27,7 @@ PARAM_UNITS = {
     "alpha": ("rad", "slope angle (walker goes downhill in +x)"),
     "W": (LENGTH, "hip width: distance between the legs' hip points along the hinge"),
     "R1": (LENGTH, "disc-foot radius"),
-    "R2": (LENGTH, "torus tube radius (only 0 is modelled)"),
+    "R2": (LENGTH, "torus tube radius (0: disc feet)"),
     "Xcm": (LENGTH, "left leg's centre of mass, body x (forward)"),
     "Ycm": (LENGTH, "left leg's centre of mass, body y (left)"),
     "Zcm": (LENGTH, "left leg's centre of mass, body z (up the leg)"),

@@ -378,12 +378,13 @@ _QUANTITY = {
     "max_abs_eigenvalue": ("max|λ|", "RdBu_r"),
     "period": ("step period τ*", "viridis"),
     "min_clearance": ("min swing-foot clearance", "cividis"),
+    "friction_required": ("friction required μ", "magma_r"),
 }
 
 
 def plot_stability_map(df: pd.DataFrame, x: str, y: str | None, stem, *,
                        quantities: Iterable[str] = ("max_abs_eigenvalue", "period",
-                                                    "min_clearance"),
+                                                    "min_clearance", "friction_required"),
                        status_col: str = "status", ok_value: str = "ok",
                        stable_col: str | None = "stable",
                        reference: Mapping[str, float] | tuple | None = None,

@@ -14,8 +14,8 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["FixedPointResult", "find_fixed_point", "fd_jacobian", "StepMapModel",
-           "DEFAULT_FD_STEP", "sorted_eigenvalues"]
+__all__ = ["FixedPointResult", "find_fixed_point", "with_metrics", "fd_jacobian",
+           "StepMapModel", "DEFAULT_FD_STEP", "sorted_eigenvalues"]
 
 #: Central-difference step (absolute, every component).  The error of max|lambda|
 #: is dominated by truncation, ~90 h^2 (h = 1e-3: 9e-5, 1e-4: 9e-7, 1e-5: ~1e-8),
@@ -139,8 +139,14 @@ def find_fixed_point(model: StepMapModel, x0, *, tol: float = 1e-12, max_iter: i
     recorded step, ``model.gait_metrics``), in ``result.metrics``.
     """
     fp = _find_fixed_point(model, x0, tol, max_iter, jacobian, fd_step)
-    if metrics and fp.success and hasattr(model, "gait_metrics"):
-        fp = dataclasses.replace(fp, metrics=model.gait_metrics(fp.state))
+    return with_metrics(model, fp) if metrics else fp
+
+
+def with_metrics(model: StepMapModel, fp: FixedPointResult) -> FixedPointResult:
+    """``fp`` with its gait's contact loads located (``model.gait_metrics`` of q*, one
+    extra recorded step) when it converged and the model offers them; else ``fp``."""
+    if fp.success and fp.metrics is None and hasattr(model, "gait_metrics"):
+        return dataclasses.replace(fp, metrics=model.gait_metrics(fp.state))
     return fp
 
 

@@ -108,7 +108,15 @@ def _columns() -> tuple[Column, ...]:
         Column("min_clearance", pa.float64(), LENGTH,
                "least swing-foot clearance over the step (interior minimum of its height)"),
         Column("min_normal_force", pa.float64(), "m g",
-               "least normal force on the stance foot over the step"),
+               "least normal force on the stance foot over the step (located on the "
+               "integrator's dense output)"),
+        Column("friction_required", pa.float64(), "",
+               "largest |tangential| / normal ground force over the stance phase (located): "
+               "the least Coulomb friction coefficient with which the foot does not slip"),
+        Column("impulse_friction_required", pa.float64(), "",
+               "|tangential| / normal ground impulse at the heelstrike"),
+        Column("normal_impulse", pa.float64(), "m sqrt(g l)",
+               "normal ground impulse on the new stance foot at the heelstrike"),
         Column("residual", pa.float64(), "", "max |P(q*) - q*| of the fixed point"),
         Column("status", pa.string(), "",
                "ok | not_reached | invalid_parameters | not_converged | a step-map failure",

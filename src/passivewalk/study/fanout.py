@@ -35,7 +35,7 @@ from passivewalk import progress
 from passivewalk.analyses.gait import solve_gait
 from passivewalk.model.parameters import ParameterError, Parameters, ParameterWarning, get_preset
 from passivewalk.solvers.continuation import continue_gait
-from passivewalk.solvers.fixedpoint import find_fixed_point
+from passivewalk.solvers.fixedpoint import find_fixed_point, with_metrics
 from passivewalk.solvers.stepmap import Options, Walker, iterate_batch
 from passivewalk.study.config import Study, Target
 from passivewalk.study.rows import describe, gait_record, params_of, state_of
@@ -81,7 +81,7 @@ def follow_branch(study: Study, start_params: Parameters, start_state: np.ndarra
                                      min_ds=solver.min_ds, tol=solver.newton_tol)
                 dt = time.perf_counter() - t0
                 if cont.success:
-                    fp = cont.fixed_point
+                    fp = with_metrics(make(p), cont.fixed_point)
                     rec = gait_record(study, t, fp, "ok",
                                   f"{fp.reason}; continued from {prev_label} in "
                                   f"{cont.steps} steps", steps=cont.steps, seconds=dt)
@@ -134,7 +134,7 @@ def solve_seed(study: Study) -> dict[str, Any]:
     t0 = time.perf_counter()
     sol = solve_gait(pre.name, dict(study.seed.changes), options=solver.options(),
                      tol=solver.newton_tol, max_rel_step=solver.max_rel_step,
-                     min_ds=solver.min_ds)
+                     min_ds=solver.min_ds, metrics=True)
     fp, cont = sol.fixed_point, sol.continuation
     if cont is None:
         rec = gait_record(study, target, fp, "ok" if fp.success else fp.status,

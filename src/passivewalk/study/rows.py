@@ -27,7 +27,9 @@ __all__ = ["gait_record", "state_of", "params_of", "describe", "no_gait_reason",
 def gait_record(study: Study, target: Target, fp: FixedPointResult | None, status: str,
                 reason: str, *, steps: int = 0, seconds: float = 0.0) -> dict[str, Any]:
     """The dataset row of ``target``: its parameters and, when ``status`` is ok and
-    ``fp`` converged, the gait's q*, period, eigenvalues, clearance and force."""
+    ``fp`` converged, the gait's q*, period, eigenvalues, clearance and contact loads
+    (located ones from ``fp.metrics`` when present: least normal force, friction
+    required in stance and at the heelstrike)."""
     rec: dict[str, Any] = {"study": study.name, "col": target.col, "row": target.row}
     rec.update({n: float(target.values[n]) for n in PARAM_NAMES})
     ok = fp is not None and fp.success and status == "ok"
@@ -37,6 +39,13 @@ def gait_record(study: Study, target: Target, fp: FixedPointResult | None, statu
         rec["residual"] = fp.residual
         rec["min_clearance"] = fp.min_clearance
         rec["min_normal_force"] = fp.min_normal_force
+        m = fp.metrics
+        if m is not None and m.status == "ok":
+            # located on the dense output (solvers/metrics.py), not sampled at steps
+            rec["min_normal_force"] = m.min_normal_force
+            rec["friction_required"] = m.friction_required
+            rec["impulse_friction_required"] = m.impulse_friction_required
+            rec["normal_impulse"] = m.normal_impulse
         ev = fp.eigenvalues
         if ev is not None:
             rec["max_abs_eigenvalue"] = fp.max_abs_eigenvalue
@@ -44,7 +53,7 @@ def gait_record(study: Study, target: Target, fp: FixedPointResult | None, statu
                 rec[f"eig_abs_{k}"] = float(np.abs(ev[k]))
                 rec[f"eig_re_{k}"] = float(ev[k].real)
                 rec[f"eig_im_{k}"] = float(ev[k].imag)
-    rec["stable"] = bool(ok and fp.stable)
+    rec["stable"] = bool(ok and fp.stable and rec["min_normal_force"] > 0)
     rec["status"] = status
     rec["reason"] = reason
     rec["iterations"] = int(fp.iterations) if fp is not None else 0
