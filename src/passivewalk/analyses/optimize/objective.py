@@ -1,0 +1,425 @@
+"""The objective of a gait optimisation and its constraints, one candidate at a time.
+
+Objective: max|lambda|, the largest modulus among the 7 nontrivial eigenvalues
+of the step map's exact Jacobian at the gait (the eighth eigenvalue is exactly
+zero: every image of the step map has the swing foot on the ground; it is left
+out).  Constraints (each recorded with its value, "g >= 0" form in brackets):
+
+* periodic gait: Newton converges, residual max|P(q*) - q*| <= ``residual_tol``;
+* continuously connected to the start: the gait is followed from the nearest
+  already-evaluated gait on the start's branch (an *anchor*, nearest in the
+  unit cube) along the straight segment in parameter space to the candidate, in
+  >= 2 adaptive substeps of at most ``path_step`` (unit-cube max norm); each
+  corrector after the first
+  must land within half the predicted increment of its secant prediction
+  (``branch_jump``), and det(J - I) must keep its sign (a real eigenvalue
+  crossing +1: a fold or branch point, ``fold``);
+* swing-foot clearance >= ``min_clearance`` (clearance - min);
+* least stance normal force >= ``min_normal_force`` (force - min);
+* static instability Zcm - R1 >= ``static_margin`` (the walker cannot stand);
+* valid inertia (Parameters' own check: positive definite, triangle
+  inequality within TRIANGLE_TOLERANCE) and the tensor-component boxes;
+* optional friction: ``friction_metric(params, fixed_point)`` <= ``max_friction``,
+  ignored (value NaN) when no metric is given or it returns None.
+
+Infeasible candidates are records with a status and a reason, never exceptions.
+Status values: ``ok`` (feasible), ``infeasible`` (gait found on the branch, a
+constraint violated), ``invalid_params``, ``no_gait``, ``branch_jump``, ``fold``.
+
+Fitness handed to the search (lower is better): max|lambda| when feasible;
+max|lambda| + PENALTY x (sum of scaled violations) for a gait violating a
+constraint; 3 + PENALTY x violation for parameters violating a parametric
+constraint (no gait solved); 5 + unit-cube distance to the nearest anchor when
+no connected gait was found.  Every feasible point beats every point without a
+gait, and the ordering keeps pointing CMA-ES back towards the feasible set.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from passivewalk.model.parameters import (PARAM_NAMES, ParameterError, ParameterWarning,
+                                          Parameters, get_preset)
+from passivewalk.solvers.fixedpoint import FixedPointResult, find_fixed_point
+from passivewalk.solvers.stepmap import Options, Walker
+from passivewalk.analyses.optimize.space import SearchSpace
+
+__all__ = ["Problem", "make_problem", "Evaluator", "Anchor", "nontrivial_moduli",
+           "lower_bound", "STATE_COLUMNS", "CONSTRAINT_COLUMNS", "PENALTY"]
+
+STATE_COLUMNS = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st",
+                 "dtheta_sw")
+#: Constraint values recorded for every candidate (NaN when not evaluated).
+CONSTRAINT_COLUMNS = ("residual", "min_clearance", "min_normal_force", "static_margin",
+                      "inertia_min_moment", "triangle_excess", "inertia_box_excess",
+                      "friction_required")
+#: Weight of the scaled constraint violations in the fitness.
+PENALTY = 10.0
+F_PARAMETRIC = 3.0
+F_NO_GAIT = 5.0
+
+
+def nontrivial_moduli(eigenvalues) -> np.ndarray:
+    """Moduli of the 7 nontrivial eigenvalues, largest first (the smallest-modulus
+    eigenvalue, exactly zero in theory, left out)."""
+    m = np.sort(np.abs(np.asarray(eigenvalues)))[::-1]
+    return m[:-1]
+
+
+def lower_bound(eigenvalues) -> float:
+    """Geometric mean of the nontrivial moduli, (prod |lambda_i|)^(1/7) <= max|lambda|."""
+    m = nontrivial_moduli(eigenvalues)
+    if not np.all(m > 0):
+        return 0.0
+    return float(np.exp(np.mean(np.log(m))))
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A gait optimisation: the search space, the start, the constraints.
+
+    space : free parameters and boxes (fixed ones from ``space.base``).
+    start_state : (8,) guess of the start gait (Newton polishes it at the start
+        parameters, which are ``space.base`` mapped into the search space).
+    min_clearance, min_normal_force, static_margin : constraint minima
+        (leg lengths; units of leg weight m g; leg lengths).
+    residual_tol : largest accepted max|P(q*) - q*|; Newton runs to newton_tol.
+    path_step : largest substep of a warm-start path, unit-cube max norm.
+    options : step-map options for the search (verification uses 1e-13).
+    max_friction, friction_metric : optional friction constraint (see module doc).
+    """
+
+    space: SearchSpace
+    start_state: tuple
+    min_clearance: float = 0.0028
+    min_normal_force: float = 1e-3
+    static_margin: float = 0.0
+    residual_tol: float = 1e-10
+    newton_tol: float = 1e-11
+    path_step: float = 0.03
+    options: Options = field(default_factory=Options)
+    max_friction: float | None = None
+    friction_metric: Callable | None = None
+
+    def __post_init__(self) -> None:
+        x = np.asarray(self.start_state, dtype=float)
+        if x.shape != (8,) or not np.all(np.isfinite(x)):
+            raise ParameterError("start state must be 8 finite numbers")
+        for name in ("min_clearance", "min_normal_force", "static_margin", "residual_tol",
+                     "newton_tol", "path_step"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise ParameterError(f"{name} must be a finite number, got {v!r}")
+        if not 0 < self.path_step <= 1:
+            raise ParameterError(f"path_step must be in (0, 1], got {self.path_step}")
+        object.__setattr__(self, "start_state", tuple(float(v) for v in x))
+
+    @property
+    def start_unit(self) -> np.ndarray:
+        return self.space.unit_of(self.space.base)[0]
+
+
+def make_problem(free, bounds: dict | None = None, *, preset: str = "coleman2001",
+                 fixed: dict | None = None, **kw) -> Problem:
+    """A Problem from a preset: ``free`` names, ``bounds`` (name -> (lo, hi)),
+    ``fixed`` parameter changes applied to the preset first (e.g. {"R2": 0}),
+    other keywords passed to Problem."""
+    pre = get_preset(preset)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        base = pre.params.replace(**(fixed or {}))
+    space = SearchSpace(free=tuple(free), base=base, bounds=dict(bounds or {}))
+    return Problem(space=space, start_state=tuple(pre.state), **kw)
+
+
+@dataclass(frozen=True)
+class Anchor:
+    """A gait on the start's branch: unit-cube point, its 13 parameter values,
+    state, sign of det(J - I), evaluation index."""
+
+    u: np.ndarray
+    p: np.ndarray
+    state: np.ndarray
+    det_sign: float
+    evaluation: int
+
+
+def _det_sign(fp: FixedPointResult) -> float:
+    return float(np.sign(np.linalg.det(fp.jacobian - np.eye(8))))
+
+
+def _det_sign_from_record(rec: dict) -> float:
+    return float(rec.get("det_sign", 0.0))
+
+
+def _inertia_metrics(p_arr) -> tuple[float, float]:
+    d = dict(zip(PARAM_NAMES, p_arr))
+    t = np.array([[d["Ixx"], d["Ixy"], d["Ixz"]], [d["Ixy"], d["Iyy"], d["Iyz"]],
+                  [d["Ixz"], d["Iyz"], d["Izz"]]])
+    if not np.all(np.isfinite(t)):
+        return float("nan"), float("nan")
+    e = np.linalg.eigvalsh(t)
+    return float(e[0]), float(e[2] - e[0] - e[1])
+
+
+class Evaluator:
+    """Evaluates candidates of a Problem into records, keeping the anchor archive.
+
+    ``evaluate_batch`` solves a whole population against the archive as it was
+    before the batch (so the result does not depend on the order or the
+    threads that evaluate it), then appends the new anchors in batch order:
+    deterministic for a given sequence of batches.  ``workers`` > 1 evaluates a
+    batch in threads (the compiled step-map kernels release the GIL).
+    """
+
+    def __init__(self, problem: Problem, *, start_id: int = 0, phase: str = "search",
+                 workers: int = 1, t0: float | None = None, index0: int = 0):
+        self.problem = problem
+        self.start_id = start_id
+        self.phase = phase
+        self.workers = max(1, int(workers))
+        self.t0 = time.perf_counter() if t0 is None else t0
+        self.anchors: list[Anchor] = []
+        self._U = np.empty((0, problem.space.dim))
+        self.count = index0
+        self._pool = None
+
+    # --- archive ------------------------------------------------------------
+    def add_anchor(self, anchor: Anchor) -> None:
+        self.anchors.append(anchor)
+        self._U = np.vstack([self._U, anchor.u[None, :]])
+
+    def nearest(self, u: np.ndarray, U=None, n=None) -> tuple[int, float]:
+        U = self._U if U is None else U
+        n = len(U) if n is None else n
+        if n == 0:
+            return -1, math.inf
+        d = np.max(np.abs(U[:n] - u[None, :]), axis=1)
+        k = int(np.argmin(d))
+        return k, float(d[k])
+
+    # --- one candidate --------------------------------------------------------
+    def _solve(self, params: Parameters, guess) -> FixedPointResult:
+        return find_fixed_point(Walker(params, self.problem.options), guess,
+                                tol=self.problem.newton_tol, max_iter=12)
+
+    def _path(self, u: np.ndarray, anchor: Anchor):
+        """Follow the branch from ``anchor`` to ``u``; returns (fp, params, status, reason, n).
+
+        Natural-parameter continuation along the straight segment in the 13
+        parameters, p(s) = anchor.p + s (p(u) - anchor.p), s in [0, 1] (valid
+        inertia tensors form a convex set, so every point of it is valid when
+        the ends are): steps of at most ``path_step`` in unit-cube distance and at
+        most half the segment, growing 1.5x after a success, halved after a
+        failure; the path is lost when a step below 1/8 of the first fails.
+        """
+        pr = self.problem
+        dist = float(np.max(np.abs(u - anchor.u)))
+        if dist == 0.0:           # the anchor itself: one Newton solve from its state
+            params = pr.space.params(u)
+            fp = self._solve(params, anchor.state)
+            if fp.success and fp.residual <= pr.residual_tol:
+                return fp, params, "ok", "", 1
+            return fp, params, "no_gait", f"no gait at an anchor's own point: {fp.reason}", 1
+        p_end = pr.space.param_array(u)
+        ds_max = min(0.5, pr.path_step / dist)
+        ds, ds_min = ds_max, ds_max / 8
+        s = 0.0
+        hist = [(0.0, anchor.state)]
+        det_prev = anchor.det_sign
+        fp = params = None
+        n = 0
+        status, reason = "no_gait", ""
+        for _attempt in range(int(4 / ds_max) + 20):
+            if s >= 1.0:
+                return fp, params, "ok", "", n
+            s_try = min(1.0, s + ds)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ParameterWarning)
+                    params_try = Parameters.from_array(anchor.p + (p_end - anchor.p) * s_try)
+            except ParameterError as exc:
+                return None, None, "invalid_params", (
+                    f"invalid parameters on the path at s={s_try:.3g}: {exc}"), n
+            if len(hist) >= 2:
+                (sa, xa), (sb, xb) = hist[-2], hist[-1]
+                guess = xb + (xb - xa) * (s_try - sb) / (sb - sa)
+            else:
+                guess = hist[-1][1]
+            fp_try = self._solve(params_try, guess)
+            n += 1
+            ok = fp_try.success and fp_try.residual <= pr.residual_tol
+            if not ok:
+                status, reason = "no_gait", (
+                    f"no gait at s={s_try:.3g} on the path from evaluation "
+                    f"{anchor.evaluation}: {fp_try.reason}")
+            if ok and len(hist) >= 2:
+                moved = float(np.max(np.abs(fp_try.state - guess)))
+                predicted = float(np.max(np.abs(guess - hist[-1][1])))
+                if moved > 0.5 * predicted + 1e-8:
+                    ok = False
+                    status, reason = "branch_jump", (
+                        f"corrector moved {moved:.3g} from the secant prediction (predicted "
+                        f"increment {predicted:.3g}) at s={s_try:.3g}: possibly another branch")
+            if ok:
+                ds_sign = _det_sign(fp_try)
+                if ds_sign != det_prev:
+                    return fp_try, params_try, "fold", (
+                        f"det(J - I) changed sign at s={s_try:.3g} on the path from evaluation "
+                        f"{anchor.evaluation}: a real eigenvalue crossed +1 (fold or branch "
+                        "point)"), n
+                det_prev = ds_sign
+                s, fp, params = s_try, fp_try, params_try
+                hist.append((s, fp.state))
+                ds = min(1.5 * ds, ds_max)
+                continue
+            ds *= 0.5
+            if ds < ds_min:
+                return fp_try, params_try, status, reason, n
+        if s >= 1.0:
+            return fp, params, "ok", "", n
+        return fp, params, "no_gait", f"path step limit reached at s={s:.3g}", n
+
+    def _record(self, u, p_arr) -> dict:
+        pr = self.problem
+        rec = {"evaluation": -1, "start_id": self.start_id, "phase": self.phase}
+        rec.update({n: float(v) for n, v in zip(PARAM_NAMES, p_arr)})
+        rec.update({f"var_{n}": float(v) for n, v in
+                    zip(pr.space.variables, pr.space.to_values(u))})
+        rec.update({n: float("nan") for n in STATE_COLUMNS})
+        rec.update(period=float("nan"), max_abs_eigenvalue=float("nan"),
+                   lower_bound=float("nan"), zero_eigenvalue=float("nan"))
+        rec.update({n: float("nan") for n in CONSTRAINT_COLUMNS})
+        imin, tri = _inertia_metrics(p_arr)
+        d = dict(zip(PARAM_NAMES, p_arr))
+        rec.update(static_margin=float(d["Zcm"] - d["R1"]), inertia_min_moment=imin,
+                   triangle_excess=tri, inertia_box_excess=pr.space.box_violation(p_arr))
+        rec.update(fitness=math.inf, feasible=False, on_branch=False, det_sign=0.0,
+                   status="", reason="",
+                   anchor=-1, path_substeps=0, seconds=0.0, elapsed_s=0.0)
+        return rec
+
+    def evaluate_one(self, u, *, anchor: Anchor | None = None) -> tuple[dict, FixedPointResult | None]:
+        """One candidate; anchor None: the nearest in the archive (or, if empty,
+        Newton from the problem's start state: the start evaluation)."""
+        t_start = time.perf_counter()
+        pr = self.problem
+        u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+        p_arr = pr.space.param_array(u)
+        rec = self._record(u, p_arr)
+        fp = None
+        try:
+            params = pr.space.params(u)
+        except ParameterError as exc:
+            rec.update(status="invalid_params", reason=str(exc),
+                       fitness=F_PARAMETRIC + PENALTY * max(0.0, -rec["inertia_min_moment"],
+                                                            rec["triangle_excess"]))
+            return self._finish(rec, t_start), None
+        parametric = []
+        if rec["static_margin"] < pr.static_margin:
+            parametric.append(("static instability", (pr.static_margin - rec["static_margin"])
+                               / 0.01,
+                               f"Zcm - R1 = {rec['static_margin']:.4g} < margin "
+                               f"{pr.static_margin:g} (the walker could stand)"))
+        if rec["inertia_box_excess"] > 0:
+            parametric.append(("inertia box", rec["inertia_box_excess"] / 0.01,
+                               f"a tensor component is {rec['inertia_box_excess']:.3g} "
+                               "outside its box"))
+        if parametric:
+            rec.update(status="infeasible", reason="; ".join(p[2] for p in parametric),
+                       fitness=F_PARAMETRIC + PENALTY * sum(p[1] for p in parametric))
+            return self._finish(rec, t_start), None
+        if anchor is None:
+            k, _ = self.nearest(u)
+            anchor = self.anchors[k] if k >= 0 else None
+        if anchor is None:
+            fp = self._solve(params, np.asarray(pr.start_state))
+            status = "ok" if (fp.success and fp.residual <= pr.residual_tol) else "no_gait"
+            reason = "" if status == "ok" else f"no gait at the start: {fp.reason}"
+            nsub = 0
+        else:
+            fp, params2, status, reason, nsub = self._path(u, anchor)
+            rec["anchor"] = anchor.evaluation
+        rec["path_substeps"] = nsub
+        if status != "ok":
+            dist = self.nearest(u)[1] if self.anchors else 0.0
+            rec.update(status=status, reason=reason, fitness=F_NO_GAIT + min(dist, 10.0))
+            return self._finish(rec, t_start), None
+        self._fill_gait(rec, params, fp)
+        return self._finish(rec, t_start), fp
+
+    def _fill_gait(self, rec: dict, params: Parameters, fp: FixedPointResult) -> None:
+        pr = self.problem
+        rec.update({n: float(v) for n, v in zip(STATE_COLUMNS, fp.state)})
+        mod = nontrivial_moduli(fp.eigenvalues)
+        rec.update(period=float(fp.period), max_abs_eigenvalue=float(mod[0]),
+                   lower_bound=lower_bound(fp.eigenvalues),
+                   zero_eigenvalue=float(np.min(np.abs(fp.eigenvalues))),
+                   residual=float(fp.residual), min_clearance=float(fp.min_clearance),
+                   min_normal_force=float(fp.min_normal_force), on_branch=True,
+                   det_sign=_det_sign(fp))
+        viol = []
+        if not fp.min_clearance >= pr.min_clearance:
+            viol.append(((pr.min_clearance - fp.min_clearance) / max(pr.min_clearance, 1e-3),
+                         f"clearance {fp.min_clearance:.4g} < {pr.min_clearance:g}"))
+        if not fp.min_normal_force >= pr.min_normal_force:
+            viol.append(((pr.min_normal_force - fp.min_normal_force) / 0.1,
+                         f"normal force {fp.min_normal_force:.4g} < {pr.min_normal_force:g}"))
+        if pr.friction_metric is not None:
+            value = pr.friction_metric(params, fp)
+            if value is not None and np.isfinite(value):
+                rec["friction_required"] = float(value)
+                if pr.max_friction is not None and value > pr.max_friction:
+                    viol.append(((value - pr.max_friction) / 0.1,
+                                 f"friction required {value:.4g} > {pr.max_friction:g}"))
+        if viol:
+            rec.update(status="infeasible", reason="; ".join(v[1] for v in viol),
+                       fitness=float(mod[0]) + PENALTY * sum(v[0] for v in viol))
+        else:
+            rec.update(status="ok", reason="feasible", feasible=True, fitness=float(mod[0]))
+
+    def _finish(self, rec: dict, t_start: float) -> dict:
+        now = time.perf_counter()
+        rec["seconds"] = now - t_start
+        rec["elapsed_s"] = now - self.t0
+        return rec
+
+    # --- batches ----------------------------------------------------------------
+    def evaluate_batch(self, U) -> list[dict]:
+        """Evaluate the rows of U against the archive as it is now; deterministic."""
+        U = [np.clip(np.asarray(u, dtype=float), 0.0, 1.0) for u in U]
+        n_anchor = len(self.anchors)
+        frozen = self.anchors[:n_anchor]
+
+        def one(u):
+            k, _ = self.nearest(u, self._U, n_anchor)
+            return self.evaluate_one(u, anchor=frozen[k] if k >= 0 else None)
+
+        if self.workers > 1 and len(U) > 1:
+            if self._pool is None:
+                from concurrent.futures import ThreadPoolExecutor
+                self._pool = ThreadPoolExecutor(self.workers)
+            out = list(self._pool.map(one, U))
+        else:
+            out = [one(u) for u in U]
+        records = []
+        for u, (rec, fp) in zip(U, out):
+            rec["evaluation"] = self.count
+            self.count += 1
+            if fp is not None and rec["on_branch"]:
+                self.add_anchor(Anchor(u.copy(), self.problem.space.param_array(u),
+                                       fp.state.copy(), _det_sign(fp),
+                                       rec["evaluation"]))
+            records.append(rec)
+        return records
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None

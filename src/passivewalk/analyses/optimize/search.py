@@ -1,0 +1,209 @@
+"""The search: IPOP-CMA-ES per independent seeded start, then a local polish.
+
+Why CMA-ES with restarts.  The objective max|lambda| is nonsmooth (it is the
+modulus of whichever eigenvalue is largest, so it has kinks where eigenvalues
+cross, and the paper's own point sits next to such a crossing), multimodal,
+noisy at the level of the integration tolerance and undefined wherever the gait
+is lost; gradients are not available and finite differences across a kink are
+meaningless.  CMA-ES (Hansen's ``cma`` package) uses only the ranking of the
+fitness values, so kinks, scale and the penalty offsets of infeasible points do
+no harm; it learns the strong correlations between parameters (e.g. centre of
+mass and inertia) through its covariance matrix, and it needs no more than a
+few hundred evaluations per dimension.  Restarts with a doubled population
+(IPOP: Auger & Hansen 2005) make it a global method on multimodal landscapes;
+every restart starts again from the start point (the gait is only known to
+exist there), but the archive of gaits on the branch is kept, so later
+restarts can warm-start from anywhere already explored.  The polish is a
+CMA-ES run with a small step size around the best feasible point: it keeps the
+same constraint handling and ranking invariance (Nelder-Mead would stall at
+the kinks and at the penalty's discontinuity on the feasibility boundary).
+
+Constraint handling: penalties and rejection folded into the fitness (see
+``objective``), so CMA-ES always gets a number and keeps going.
+
+Determinism: CMA-ES is seeded (``seed`` per start, a derived seed per restart)
+and each population is evaluated against the archive as it was before the
+population (``Evaluator.evaluate_batch``), so a given seed and evaluation
+budget give the same records whatever the number of worker threads.  A
+wall-clock budget that binds cuts the run at a load-dependent point.
+
+Job functions for a workflow: ``run_start`` (one start: records), then
+``polish`` (records of all starts in, records out) and ``verify`` (verify.py).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from passivewalk.analyses.optimize.objective import Anchor, Evaluator, Problem, STATE_COLUMNS
+
+__all__ = ["StartResult", "run_start", "polish", "best_feasible", "anchors_from_records",
+           "DEFAULT_SIGMA0", "POLISH_SIGMA"]
+
+#: Initial CMA-ES step size in the unit cube.  max|lambda| is very sensitive
+#: (a 0.002 change of Xcm moves it by 0.14 at the paper's gait), so start small;
+#: CMA-ES adapts it.
+DEFAULT_SIGMA0 = 0.01
+POLISH_SIGMA = 0.002
+
+
+@dataclass(frozen=True)
+class StartResult:
+    """Records of one start (one dict per evaluation, in evaluation order) and why it stopped."""
+
+    start_id: int
+    seed: int
+    records: list
+    stop_reason: str
+    seconds: float
+
+    @property
+    def best(self) -> dict | None:
+        return best_feasible(self.records)
+
+
+def best_feasible(records) -> dict | None:
+    """The feasible record with the least max|lambda| (first such on ties), or None."""
+    best = None
+    for r in records:
+        if r["feasible"] and (best is None or r["max_abs_eigenvalue"] < best["max_abs_eigenvalue"]):
+            best = r
+    return best
+
+
+def anchors_from_records(problem: Problem, records) -> list[Anchor]:
+    """Anchors (gaits on the branch) rebuilt from records, e.g. from other jobs' output."""
+    out = []
+    space = problem.space
+    for r in records:
+        if not r["on_branch"]:
+            continue
+        vals = np.array([r[f"var_{n}"] for n in space.variables])
+        u = space.to_unit(vals)
+        state = np.array([r[n] for n in STATE_COLUMNS])
+        out.append((u, state, r))
+    from passivewalk.analyses.optimize.objective import _det_sign_from_record
+    return [Anchor(u, space.param_array(u), s, _det_sign_from_record(r), int(r["evaluation"]))
+            for u, s, r in out]
+
+
+def _cma(x0, sigma0, seed, popsize, max_evals):
+    import cma
+    opts = {"bounds": [0.0, 1.0], "seed": int(seed), "popsize": int(popsize),
+            "verbose": -9, "maxfevals": int(max_evals), "tolfun": 1e-9, "tolx": 1e-9,
+            "tolflatfitness": 5, "CMA_active": True}
+    return cma.CMAEvolutionStrategy(list(np.clip(x0, 0.0, 1.0)), sigma0, opts)
+
+
+class _Clock:
+    def __init__(self, budget_s, max_evals, progress, label, every=10.0):
+        self.t0 = time.perf_counter()
+        self.budget_s, self.max_evals = budget_s, max_evals
+        self.progress, self.label, self.every = progress, label, every
+        self.last = self.t0
+
+    def elapsed(self):
+        return time.perf_counter() - self.t0
+
+    def out_of_time(self):
+        return self.budget_s is not None and self.elapsed() >= self.budget_s
+
+    def report(self, n_evals, best, extra="", force=False):
+        now = time.perf_counter()
+        if self.progress is not None and (force or now - self.last >= self.every):
+            self.last = now
+            b = "none" if best is None else f"{best['max_abs_eigenvalue']:.5f}"
+            self.progress(f"{self.label}: {now - self.t0:6.1f} s, {n_evals} evaluations, "
+                          f"best feasible max|lambda| {b}{extra}")
+
+
+def _run_cma(ev: Evaluator, records: list, x0, sigma0, seed, popsize, clock: _Clock,
+             max_evals: int, tag: dict) -> str:
+    es = _cma(x0, sigma0, seed, popsize, max(1, max_evals - len(records)))
+    while True:
+        if len(records) >= max_evals:
+            return "evaluation budget"
+        if clock.out_of_time():
+            return "time budget"
+        stop = es.stop()
+        if stop:
+            return "cma: " + ",".join(sorted(stop))
+        X = es.ask()
+        room = max_evals - len(records)
+        recs = ev.evaluate_batch(X[:room] if room < len(X) else X)
+        for r in recs:
+            r.update(tag)
+        records.extend(recs)
+        if len(recs) < len(X):
+            return "evaluation budget"
+        es.tell(X, [r["fitness"] for r in recs])
+        clock.report(len(records), best_feasible(records), f", sigma {es.sigma:.3g}")
+
+
+def run_start(problem: Problem, start_id: int, seed: int, *, max_evals: int = 20000,
+              budget_s: float | None = None, workers: int = 1, sigma0: float = DEFAULT_SIGMA0,
+              max_restarts: int = 9, progress: Callable[[str], None] | None = None
+              ) -> StartResult:
+    """One independent start: IPOP-CMA-ES from the problem's start point.
+
+    Evaluation 0 is the start gait itself (Newton from ``problem.start_state``).
+    Restart k uses population (4 + 3 ln d) 2^k and seed 1000 seed + k.  Stops
+    at ``max_evals`` evaluations, ``budget_s`` seconds, or after max_restarts
+    restarts.  ``workers`` threads evaluate each population.  Records carry
+    start_id, phase "search", restart, generation-free evaluation indices
+    starting at 0 within the start.
+    """
+    clock = _Clock(budget_s, max_evals, progress, f"start {start_id}")
+    ev = Evaluator(problem, start_id=start_id, phase="search", workers=workers, t0=clock.t0)
+    records: list = []
+    try:
+        first = ev.evaluate_batch([problem.start_unit])
+        first[0]["restart"] = -1
+        records.extend(first)
+        if not first[0]["on_branch"]:
+            return StartResult(start_id, seed, records,
+                               f"no gait at the start: {first[0]['reason']}", clock.elapsed())
+        pop0 = 4 + int(3 * math.log(problem.space.dim))
+        reason = "restarts exhausted"
+        for k in range(max_restarts + 1):
+            reason = _run_cma(ev, records, problem.start_unit, sigma0, 1000 * seed + k,
+                              pop0 * 2 ** k, clock, max_evals, {"restart": k})
+            if reason in ("evaluation budget", "time budget"):
+                break
+        clock.report(len(records), best_feasible(records), f", stopped: {reason}", force=True)
+    finally:
+        ev.close()
+    return StartResult(start_id, seed, records, reason, clock.elapsed())
+
+
+def polish(problem: Problem, records, seed: int, *, max_evals: int = 2000,
+           budget_s: float | None = None, workers: int = 1, sigma0: float = POLISH_SIGMA,
+           start_id: int = -1, progress: Callable[[str], None] | None = None) -> StartResult:
+    """Local polish: CMA-ES with small step size from the best feasible record of
+    ``records`` (all starts), the archive rebuilt from their gaits.  Returns the
+    polish's own records (phase "polish", start_id ``start_id``, evaluation
+    indices continuing after the largest in ``records``)."""
+    best = best_feasible(records)
+    clock = _Clock(budget_s, max_evals, progress, "polish")
+    if best is None:
+        return StartResult(start_id, seed, [], "no feasible record to polish", 0.0)
+    index0 = 1 + max(int(r["evaluation"]) for r in records)
+    ev = Evaluator(problem, start_id=start_id, phase="polish", workers=workers, t0=clock.t0,
+                   index0=index0)
+    for a in anchors_from_records(problem, records):
+        ev.add_anchor(a)
+    out: list = []
+    x0 = problem.space.to_unit(np.array([best[f"var_{n}"] for n in problem.space.variables]))
+    try:
+        pop = 4 + int(3 * math.log(problem.space.dim))
+        reason = _run_cma(ev, out, x0, sigma0, 1000 * seed + 999, pop, clock, max_evals,
+                          {"restart": 0})
+        clock.report(len(out), best_feasible(out), f", stopped: {reason}", force=True)
+    finally:
+        ev.close()
+    return StartResult(start_id, seed, out, reason, clock.elapsed())
