@@ -1,0 +1,120 @@
+"""The whole optimisation: K independent starts (in parallel processes), polish, verification.
+
+``optimize`` is what ``passivewalk optimize`` runs; a workflow can instead run
+``search.run_start`` once per start as separate jobs and then
+``finish(problem, records)`` (polish + verification) once.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import pandas as pd
+
+from passivewalk.analyses.optimize.objective import Problem
+from passivewalk.analyses.optimize.search import best_feasible, polish, run_start
+from passivewalk.analyses.optimize.verify import verify_record
+
+__all__ = ["OptimizationResult", "optimize", "finish", "start_seed", "records_frame",
+           "write_history", "stderr_progress"]
+
+
+def stderr_progress(msg: str) -> None:
+    """Progress line on stderr (picklable, for worker processes)."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+def start_seed(seed: int, start_id: int) -> int:
+    """The CMA-ES seed of start ``start_id`` of a run seeded ``seed``."""
+    return 10007 * int(seed) + int(start_id)
+
+
+@dataclass(frozen=True)
+class OptimizationResult:
+    """records : every evaluation (DataFrame, one row each; see objective.Evaluator).
+    best : the best feasible record (dict) or None.  verification / start_verification :
+    ``verify_record`` of the best and of the start gait.  stop_reasons : per start."""
+
+    records: pd.DataFrame
+    best: dict | None
+    verification: dict | None
+    start_verification: dict | None
+    stop_reasons: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+
+def records_frame(records) -> pd.DataFrame:
+    df = pd.DataFrame.from_records(list(records))
+    if len(df):
+        df = df.sort_values(["start_id", "evaluation"], kind="stable").reset_index(drop=True)
+    return df
+
+
+def write_history(df: pd.DataFrame, path: str) -> str:
+    """Parquet when the path ends in .parquet, CSV otherwise."""
+    if str(path).endswith(".parquet"):
+        df.to_parquet(path, index=False)
+    else:
+        df.to_csv(path, index=False)
+    return str(path)
+
+
+def _one_start(problem, start_id, seed, max_evals, budget_s, workers, progress):
+    return run_start(problem, start_id, start_seed(seed, start_id), max_evals=max_evals,
+                     budget_s=budget_s, workers=workers, progress=progress)
+
+
+def finish(problem: Problem, records, *, seed: int = 0, max_evals: int = 2000,
+           budget_s: float | None = None, workers: int = 1,
+           progress: Callable[[str], None] | None = None) -> tuple[list, dict | None,
+                                                                    dict | None, dict | None]:
+    """Polish the best feasible record of ``records`` (all starts), verify it and
+    the start gait.  Returns (polish records, best, verification, start verification)."""
+    records = list(records)
+    pol = polish(problem, records, seed, max_evals=max_evals, budget_s=budget_s,
+                 workers=workers, progress=progress)
+    allrec = records + pol.records
+    best = best_feasible(allrec)
+    start = next((r for r in records if r["evaluation"] == 0 and r["on_branch"]), None)
+    ver = verify_record(problem, best) if best is not None else None
+    sver = verify_record(problem, start) if start is not None else None
+    return pol.records, best, ver, sver
+
+
+def optimize(problem: Problem, *, starts: int = 2, seed: int = 0, budget_s: float = 60.0,
+             max_evals: int = 100000, n_jobs: int = 2, workers: int = 1,
+             polish_fraction: float = 0.1,
+             progress: Callable[[str], None] | None = stderr_progress) -> OptimizationResult:
+    """K = ``starts`` independent starts (``n_jobs`` processes at a time), then the
+    polish (``polish_fraction`` of the time and evaluation budgets) and the
+    verification.  The wall-clock budget is shared: each wave of starts gets
+    (1 - polish_fraction) budget_s / waves, less a few seconds reserved for
+    process start-up and verification."""
+    t0 = time.perf_counter()
+    if starts < 1:
+        raise ValueError("starts must be >= 1")
+    n_jobs = max(1, min(int(n_jobs), starts))
+    waves = math.ceil(starts / n_jobs)
+    reserve = min(10.0, 0.1 * budget_s)
+    search_s = max(1.0, (budget_s * (1 - polish_fraction) - reserve) / waves)
+    per_start_evals = max(1, int(max_evals * (1 - polish_fraction)) // starts)
+    args = [(problem, k, seed, per_start_evals, search_s, workers, progress)
+            for k in range(starts)]
+    if n_jobs > 1:
+        from joblib import Parallel, delayed
+        results = Parallel(n_jobs=n_jobs, backend="loky")(delayed(_one_start)(*a) for a in args)
+    else:
+        results = [_one_start(*a) for a in args]
+    records = [r for res in results for r in res.records]
+    left = budget_s - (time.perf_counter() - t0) - 5.0
+    pol_s = max(1.0, min(budget_s * polish_fraction, left))
+    pol_records, best, ver, sver = finish(
+        problem, records, seed=seed, max_evals=max(1, int(max_evals * polish_fraction)),
+        budget_s=pol_s, workers=workers, progress=progress)
+    stops = {res.start_id: res.stop_reason for res in results}
+    return OptimizationResult(records_frame(records + pol_records), best, ver, sver, stops,
+                              time.perf_counter() - t0)

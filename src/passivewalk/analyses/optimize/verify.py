@@ -1,0 +1,147 @@
+"""Verification of an optimum (or of the start): re-solved tighter, checked two ways.
+
+* the gait is re-solved at rtol = atol = 1e-13 (Newton to 1e-12, warm-started
+  from the record's state), and must stay within ``problem.residual_tol``;
+* its eigenvalues come from the exact Jacobian (variational equations) and from
+  central differences (``fixedpoint.fd_jacobian``, step 1e-5); both max|lambda|
+  are reported with their difference;
+* the constraints are re-evaluated on a fine trajectory: the step is
+  integrated at 1e-13 with every accepted state recorded, a cubic Hermite
+  interpolant (exact derivatives at the nodes) is sampled at ``n_fine`` points,
+  and the least normal force and the lowest interior minimum of the swing-foot
+  height are located by a bounded scalar minimiser (xatol 1e-12) around the
+  smallest samples;
+* the geometric-mean lower bound (prod of the 7 nontrivial moduli)^(1/7).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline
+from scipy.optimize import minimize_scalar
+
+from passivewalk.model.dynamics import foot_height, normal_force, rhs
+from passivewalk.model.parameters import PARAM_NAMES, ParameterWarning, Parameters
+from passivewalk.solvers.fixedpoint import find_fixed_point
+from passivewalk.solvers.stepmap import Options, Walker
+from passivewalk.analyses.optimize.objective import (Problem, STATE_COLUMNS, lower_bound,
+                                                     nontrivial_moduli)
+
+__all__ = ["verify_record", "fine_constraints", "VERIFY_TOL"]
+
+VERIFY_TOL = 1e-13
+
+
+def _params_of(rec: dict) -> Parameters:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        return Parameters.from_array([rec[n] for n in PARAM_NAMES])
+
+
+def fine_constraints(params: Parameters, state, options: Options, n_fine: int = 4000) -> dict:
+    """Least normal force and lowest interior swing-foot minimum over one step,
+    located on the dense trajectory (see module doc).  NaN when the step fails."""
+    r = Walker(params, options).step(np.asarray(state, dtype=float), ground_tol=np.inf,
+                                     record=50000)
+    if not r.success:
+        return {"fine_min_normal_force": float("nan"), "fine_min_clearance": float("nan"),
+                "fine_status": r.status}
+    p = params.as_array()
+    t, x = r.details["t"], r.details["x"]
+    keep = np.concatenate([[True], np.diff(t) > 0])
+    t, x = t[keep], x[keep]
+    f = np.empty_like(x)
+    for i in range(len(t)):
+        rhs(np.ascontiguousarray(x[i]), p, f[i])
+    spl = CubicHermiteSpline(t, x, f, axis=0)
+
+    def force(tt):
+        xx = np.ascontiguousarray(spl(tt))
+        ff = np.empty(8)
+        rhs(xx, p, ff)
+        return float(normal_force(xx, ff, p))
+
+    def height(tt):
+        return float(foot_height(np.ascontiguousarray(spl(tt)), p))
+
+    ts = np.linspace(t[0], t[-1], n_fine)
+    N = np.array([force(v) for v in ts])
+    H = np.array([height(v) for v in ts])
+
+    def refine(fun, values, i):
+        lo, hi = ts[max(i - 1, 0)], ts[min(i + 1, len(ts) - 1)]
+        if hi <= lo:
+            return float(values[i])
+        res = minimize_scalar(fun, bounds=(lo, hi), method="bounded",
+                              options={"xatol": 1e-12})
+        return float(min(res.fun, values[i]))
+
+    n_min = refine(force, N, int(np.argmin(N)))
+    interior = [i for i in range(1, len(ts) - 1) if H[i - 1] > H[i] <= H[i + 1]]
+    if interior:
+        clear = min(refine(height, H, i) for i in interior)
+    else:
+        clear = float(np.max(H))
+    return {"fine_min_normal_force": n_min, "fine_min_clearance": clear, "fine_status": "ok"}
+
+
+def verify_record(problem: Problem, rec: dict, *, tol: float = VERIFY_TOL) -> dict:
+    """Re-verify the gait of a record (see module doc); a JSON-ready dict.
+
+    ``verified`` is True when the tight re-solve converged within residual_tol
+    and every constraint holds on the fine trajectory.
+    """
+    params = _params_of(rec)
+    opts = Options(rtol=tol, atol=tol, t_max=problem.options.t_max,
+                   max_steps=max(problem.options.max_steps, 50000),
+                   hip_min=problem.options.hip_min)
+    x0 = np.array([rec[n] for n in STATE_COLUMNS])
+    out: dict = {"rtol": tol, "atol": tol}
+    fp = find_fixed_point(Walker(params, opts), x0, tol=1e-12)
+    out.update(status=fp.status, reason=fp.reason, residual=float(fp.residual),
+               state_change=float(np.max(np.abs(fp.state - x0))))
+    if not fp.success:
+        out["verified"] = False
+        return out
+    fd = find_fixed_point(Walker(params, opts), fp.state, tol=1e-12, jacobian="fd")
+    mod = nontrivial_moduli(fp.eigenvalues)
+    out.update(
+        state=[float(v) for v in fp.state], period=float(fp.period),
+        eigenvalues=[[float(e.real), float(e.imag)] for e in fp.eigenvalues],
+        max_abs_eigenvalue=float(mod[0]), lower_bound=lower_bound(fp.eigenvalues),
+        zero_eigenvalue=float(np.min(np.abs(fp.eigenvalues))),
+        min_clearance=float(fp.min_clearance), min_normal_force=float(fp.min_normal_force))
+    if fd.success and fd.eigenvalues is not None:
+        mfd = nontrivial_moduli(fd.eigenvalues)
+        out.update(fd_max_abs_eigenvalue=float(mfd[0]),
+                   fd_eigenvalues=[[float(e.real), float(e.imag)] for e in fd.eigenvalues],
+                   exact_minus_fd=float(mod[0] - mfd[0]))
+    else:
+        out.update(fd_max_abs_eigenvalue=None, fd_status=fd.status, fd_reason=fd.reason)
+    fine = fine_constraints(params, fp.state, opts)
+    out.update(fine)
+    margin = float(params.Zcm - params.R1)
+    constraints = {
+        "residual": float(fp.residual),
+        "min_clearance": fine["fine_min_clearance"],
+        "min_normal_force": fine["fine_min_normal_force"],
+        "static_margin": margin,
+    }
+    checks = {
+        "residual": fp.residual <= problem.residual_tol,
+        "min_clearance": constraints["min_clearance"] >= problem.min_clearance,
+        "min_normal_force": constraints["min_normal_force"] >= problem.min_normal_force,
+        "static_margin": margin >= problem.static_margin,
+    }
+    if problem.friction_metric is not None:
+        value = problem.friction_metric(params, fp)
+        if value is not None and np.isfinite(value):
+            constraints["friction_required"] = float(value)
+            if problem.max_friction is not None:
+                checks["friction_required"] = value <= problem.max_friction
+    out["constraints"] = constraints
+    out["constraint_ok"] = {k: bool(v) for k, v in checks.items()}
+    out["verified"] = bool(all(checks.values()))
+    return out
