@@ -291,6 +291,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", default="png,svg", help="comma-separated figure formats")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_basin_slice)
+
+    from passivewalk.cli_optimize import add_optimize_parser
+    add_optimize_parser(sub)
     return ap
 
 

@@ -9,10 +9,9 @@ out).  Constraints (each recorded with its value, "g >= 0" form in brackets):
 * continuously connected to the start: the gait is followed from the nearest
   already-evaluated gait on the start's branch (an *anchor*, nearest in the
   unit cube) along the straight segment in parameter space to the candidate, in
-  >= 2 adaptive substeps of at most ``path_step`` (unit-cube max norm); each
-  corrector after the first
-  must land within half the predicted increment of its secant prediction
-  (``branch_jump``), and det(J - I) must keep its sign (a real eigenvalue
+  adaptive substeps of at most ``path_step`` (unit-cube max norm) with a
+  tangent predictor; each corrector must land within half the predicted
+  increment of its prediction (``branch_jump``), and det(J - I) must keep its sign (a real eigenvalue
   crossing +1: a fold or branch point, ``fold``);
 * swing-foot clearance >= ``min_clearance`` (clearance - min);
 * least stance normal force >= ``min_normal_force`` (force - min);
@@ -141,13 +140,20 @@ def make_problem(free, bounds: dict | None = None, *, preset: str = "coleman2001
 @dataclass(frozen=True)
 class Anchor:
     """A gait on the start's branch: unit-cube point, its 13 parameter values,
-    state, sign of det(J - I), evaluation index."""
+    state, the step map's Jacobian there, sign of det(J - I), evaluation index."""
 
     u: np.ndarray
     p: np.ndarray
     state: np.ndarray
+    jacobian: np.ndarray
     det_sign: float
     evaluation: int
+
+
+def _parameters(p_arr) -> Parameters:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        return Parameters.from_array(p_arr)
 
 
 def _det_sign(fp: FixedPointResult) -> float:
@@ -186,14 +192,21 @@ class Evaluator:
         self.workers = max(1, int(workers))
         self.t0 = time.perf_counter() if t0 is None else t0
         self.anchors: list[Anchor] = []
-        self._U = np.empty((0, problem.space.dim))
+        self._buf = np.empty((64, problem.space.dim))     # anchor points, grown by doubling
         self.count = index0
         self._pool = None
 
     # --- archive ------------------------------------------------------------
+    @property
+    def _U(self) -> np.ndarray:
+        return self._buf[:len(self.anchors)]
+
     def add_anchor(self, anchor: Anchor) -> None:
+        n = len(self.anchors)
+        if n == len(self._buf):
+            self._buf = np.vstack([self._buf, np.empty_like(self._buf)])
+        self._buf[n] = anchor.u
         self.anchors.append(anchor)
-        self._U = np.vstack([self._U, anchor.u[None, :]])
 
     def nearest(self, u: np.ndarray, U=None, n=None) -> tuple[int, float]:
         U = self._U if U is None else U
@@ -209,29 +222,54 @@ class Evaluator:
         return find_fixed_point(Walker(params, self.problem.options), guess,
                                 tol=self.problem.newton_tol, max_iter=12)
 
-    def _path(self, u: np.ndarray, anchor: Anchor):
+    def _tangent_guess(self, x, jac, p_from, dp):
+        """First-order prediction of the gait at p_from + dp from the gait x (Jacobian
+        jac) at p_from: x - (J - I)^-1 dP/dp dp, dP/dp dp by a forward difference of
+        the step map along dp (change 1e-6 in the largest component).  None if it fails."""
+        size = float(np.max(np.abs(dp)))
+        if size == 0.0:
+            return x.copy()
+        e = min(1.0, 1e-6 / size)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ParameterWarning)
+                pe = Parameters.from_array(p_from + e * dp)
+        except ParameterError:
+            return None
+        r = Walker(pe, self.problem.options).step(x, ground_tol=np.inf)
+        if not r.success:
+            return None
+        try:
+            dx = np.linalg.solve(jac - np.eye(8), -(r.state - x) / e)
+        except np.linalg.LinAlgError:
+            return None
+        return x + dx
+
+    def _path(self, u: np.ndarray, anchor: Anchor, p_end: np.ndarray):
         """Follow the branch from ``anchor`` to ``u``; returns (fp, params, status, reason, n).
 
         Natural-parameter continuation along the straight segment in the 13
         parameters, p(s) = anchor.p + s (p(u) - anchor.p), s in [0, 1] (valid
         inertia tensors form a convex set, so every point of it is valid when
-        the ends are): steps of at most ``path_step`` in unit-cube distance and at
-        most half the segment, growing 1.5x after a success, halved after a
-        failure; the path is lost when a step below 1/8 of the first fails.
+        the ends are), with a tangent predictor (``_tangent_guess``): steps of at
+        most ``path_step`` in unit-cube distance, growing 1.5x after a success,
+        halved after a failure; the path is lost when a step below 1/8 of the
+        first fails.  Branch check at every step: the corrector must land within
+        half the predicted increment (+1e-8) of the prediction, which a gait on
+        the same branch does for small steps (the predictor's error is second
+        order); det(J - I) must keep its sign.
         """
         pr = self.problem
         dist = float(np.max(np.abs(u - anchor.u)))
         if dist == 0.0:           # the anchor itself: one Newton solve from its state
-            params = pr.space.params(u)
+            params = _parameters(p_end)
             fp = self._solve(params, anchor.state)
             if fp.success and fp.residual <= pr.residual_tol:
                 return fp, params, "ok", "", 1
             return fp, params, "no_gait", f"no gait at an anchor's own point: {fp.reason}", 1
-        p_end = pr.space.param_array(u)
-        ds_max = min(0.5, pr.path_step / dist)
+        ds_max = min(1.0, pr.path_step / dist)
         ds, ds_min = ds_max, ds_max / 8
-        s = 0.0
-        hist = [(0.0, anchor.state)]
+        s, x, jac, p_s = 0.0, anchor.state, anchor.jacobian, anchor.p
         det_prev = anchor.det_sign
         fp = params = None
         n = 0
@@ -240,32 +278,35 @@ class Evaluator:
             if s >= 1.0:
                 return fp, params, "ok", "", n
             s_try = min(1.0, s + ds)
+            p_try = anchor.p + (p_end - anchor.p) * s_try
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", ParameterWarning)
-                    params_try = Parameters.from_array(anchor.p + (p_end - anchor.p) * s_try)
+                    params_try = Parameters.from_array(p_try)
             except ParameterError as exc:
                 return None, None, "invalid_params", (
                     f"invalid parameters on the path at s={s_try:.3g}: {exc}"), n
-            if len(hist) >= 2:
-                (sa, xa), (sb, xb) = hist[-2], hist[-1]
-                guess = xb + (xb - xa) * (s_try - sb) / (sb - sa)
-            else:
-                guess = hist[-1][1]
-            fp_try = self._solve(params_try, guess)
+            guess = self._tangent_guess(x, jac, p_s, p_try - p_s)
             n += 1
-            ok = fp_try.success and fp_try.residual <= pr.residual_tol
-            if not ok:
+            if guess is None:
                 status, reason = "no_gait", (
-                    f"no gait at s={s_try:.3g} on the path from evaluation "
-                    f"{anchor.evaluation}: {fp_try.reason}")
-            if ok and len(hist) >= 2:
+                    f"tangent prediction failed at s={s_try:.3g} on the path from "
+                    f"evaluation {anchor.evaluation}")
+                ok = False
+            else:
+                fp_try = self._solve(params_try, guess)
+                ok = fp_try.success and fp_try.residual <= pr.residual_tol
+                if not ok:
+                    status, reason = "no_gait", (
+                        f"no gait at s={s_try:.3g} on the path from evaluation "
+                        f"{anchor.evaluation}: {fp_try.reason}")
+            if ok:
                 moved = float(np.max(np.abs(fp_try.state - guess)))
-                predicted = float(np.max(np.abs(guess - hist[-1][1])))
+                predicted = float(np.max(np.abs(guess - x)))
                 if moved > 0.5 * predicted + 1e-8:
                     ok = False
                     status, reason = "branch_jump", (
-                        f"corrector moved {moved:.3g} from the secant prediction (predicted "
+                        f"corrector moved {moved:.3g} from the tangent prediction (predicted "
                         f"increment {predicted:.3g}) at s={s_try:.3g}: possibly another branch")
             if ok:
                 ds_sign = _det_sign(fp_try)
@@ -276,12 +317,12 @@ class Evaluator:
                         "point)"), n
                 det_prev = ds_sign
                 s, fp, params = s_try, fp_try, params_try
-                hist.append((s, fp.state))
+                x, jac, p_s = fp.state, fp.jacobian, p_try
                 ds = min(1.5 * ds, ds_max)
                 continue
             ds *= 0.5
             if ds < ds_min:
-                return fp_try, params_try, status, reason, n
+                return None, params_try, status, reason, n
         if s >= 1.0:
             return fp, params, "ok", "", n
         return fp, params, "no_gait", f"path step limit reached at s={s:.3g}", n
@@ -315,7 +356,7 @@ class Evaluator:
         rec = self._record(u, p_arr)
         fp = None
         try:
-            params = pr.space.params(u)
+            params = _parameters(p_arr)
         except ParameterError as exc:
             rec.update(status="invalid_params", reason=str(exc),
                        fitness=F_PARAMETRIC + PENALTY * max(0.0, -rec["inertia_min_moment"],
@@ -344,7 +385,7 @@ class Evaluator:
             reason = "" if status == "ok" else f"no gait at the start: {fp.reason}"
             nsub = 0
         else:
-            fp, params2, status, reason, nsub = self._path(u, anchor)
+            fp, params2, status, reason, nsub = self._path(u, anchor, p_arr)
             rec["anchor"] = anchor.evaluation
         rec["path_substeps"] = nsub
         if status != "ok":
@@ -399,7 +440,8 @@ class Evaluator:
 
         def one(u):
             k, _ = self.nearest(u, self._U, n_anchor)
-            return self.evaluate_one(u, anchor=frozen[k] if k >= 0 else None)
+            rec, fp = self.evaluate_one(u, anchor=frozen[k] if k >= 0 else None)
+            return rec, fp
 
         if self.workers > 1 and len(U) > 1:
             if self._pool is None:
@@ -413,8 +455,9 @@ class Evaluator:
             rec["evaluation"] = self.count
             self.count += 1
             if fp is not None and rec["on_branch"]:
-                self.add_anchor(Anchor(u.copy(), self.problem.space.param_array(u),
-                                       fp.state.copy(), _det_sign(fp),
+                p_arr = np.array([rec[n] for n in PARAM_NAMES])
+                self.add_anchor(Anchor(u.copy(), p_arr,
+                                       fp.state.copy(), fp.jacobian.copy(), _det_sign(fp),
                                        rec["evaluation"]))
             records.append(rec)
         return records

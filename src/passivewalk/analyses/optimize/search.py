@@ -41,6 +41,8 @@ from typing import Callable
 import numpy as np
 
 from passivewalk.analyses.optimize.objective import Anchor, Evaluator, Problem, STATE_COLUMNS
+from passivewalk.solvers.fixedpoint import find_fixed_point
+from passivewalk.solvers.stepmap import Walker
 
 __all__ = ["StartResult", "run_start", "polish", "best_feasible", "anchors_from_records",
            "DEFAULT_SIGMA0", "POLISH_SIGMA"]
@@ -76,8 +78,14 @@ def best_feasible(records) -> dict | None:
     return best
 
 
-def anchors_from_records(problem: Problem, records) -> list[Anchor]:
-    """Anchors (gaits on the branch) rebuilt from records, e.g. from other jobs' output."""
+def anchors_from_records(problem: Problem, records, limit: int | None = None) -> list[Anchor]:
+    """Anchors (gaits on the branch) rebuilt from records, e.g. from other jobs'
+    output (each re-solved once for its Jacobian, so ``limit`` keeps only the
+    ``limit`` best by fitness)."""
+    records = [r for r in records if r["on_branch"]]
+    if limit is not None and len(records) > limit:
+        records = sorted(records, key=lambda r: (r["fitness"], r["start_id"],
+                                                 r["evaluation"]))[:limit]
     out = []
     space = problem.space
     for r in records:
@@ -88,8 +96,14 @@ def anchors_from_records(problem: Problem, records) -> list[Anchor]:
         state = np.array([r[n] for n in STATE_COLUMNS])
         out.append((u, state, r))
     from passivewalk.analyses.optimize.objective import _det_sign_from_record
-    return [Anchor(u, space.param_array(u), s, _det_sign_from_record(r), int(r["evaluation"]))
-            for u, s, r in out]
+    anchors = []
+    for u, s, r in out:
+        fp = find_fixed_point(Walker(space.params(u), problem.options), s,
+                              tol=problem.newton_tol)
+        if fp.success:
+            anchors.append(Anchor(u, space.param_array(u), fp.state, fp.jacobian,
+                                  _det_sign_from_record(r), int(r["evaluation"])))
+    return anchors
 
 
 def _cma(x0, sigma0, seed, popsize, max_evals):
@@ -147,12 +161,13 @@ def _run_cma(ev: Evaluator, records: list, x0, sigma0, seed, popsize, clock: _Cl
 
 def run_start(problem: Problem, start_id: int, seed: int, *, max_evals: int = 20000,
               budget_s: float | None = None, workers: int = 1, sigma0: float = DEFAULT_SIGMA0,
-              max_restarts: int = 9, progress: Callable[[str], None] | None = None
+              max_restarts: int = 50, progress: Callable[[str], None] | None = None
               ) -> StartResult:
     """One independent start: IPOP-CMA-ES from the problem's start point.
 
     Evaluation 0 is the start gait itself (Newton from ``problem.start_state``).
-    Restart k uses population (4 + 3 ln d) 2^k and seed 1000 seed + k.  Stops
+    Restart k uses population (4 + 3 ln d) 2^(k mod 7) (the doubling starts over
+    after 6 doublings, so a generation stays short) and seed 1000 seed + k.  Stops
     at ``max_evals`` evaluations, ``budget_s`` seconds, or after max_restarts
     restarts.  ``workers`` threads evaluate each population.  Records carry
     start_id, phase "search", restart, generation-free evaluation indices
@@ -172,7 +187,7 @@ def run_start(problem: Problem, start_id: int, seed: int, *, max_evals: int = 20
         reason = "restarts exhausted"
         for k in range(max_restarts + 1):
             reason = _run_cma(ev, records, problem.start_unit, sigma0, 1000 * seed + k,
-                              pop0 * 2 ** k, clock, max_evals, {"restart": k})
+                              pop0 * 2 ** (k % 7), clock, max_evals, {"restart": k})
             if reason in ("evaluation budget", "time budget"):
                 break
         clock.report(len(records), best_feasible(records), f", stopped: {reason}", force=True)
@@ -195,7 +210,7 @@ def polish(problem: Problem, records, seed: int, *, max_evals: int = 2000,
     index0 = 1 + max(int(r["evaluation"]) for r in records)
     ev = Evaluator(problem, start_id=start_id, phase="polish", workers=workers, t0=clock.t0,
                    index0=index0)
-    for a in anchors_from_records(problem, records):
+    for a in anchors_from_records(problem, records, limit=200):
         ev.add_anchor(a)
     out: list = []
     x0 = problem.space.to_unit(np.array([best[f"var_{n}"] for n in problem.space.variables]))

@@ -230,6 +230,28 @@ class SearchSpace:
         vals = np.array(vals)
         return self.to_unit(vals), vals
 
+    def check_start(self) -> None:
+        """ParameterError unless the base point lies in the box (every searched
+        variable and every free tensor component) and every bound names a
+        searched variable or a free tensor component."""
+        _, vals = self.unit_of(self.base)
+        for n, v in zip(self.variables, vals):
+            lo, hi = self.bounds[n]
+            if not lo <= v <= hi:
+                raise ParameterError(f"start value {n}={v:.6g} is outside its box [{lo:g}, {hi:g}]")
+        excess = self.box_violation(self.base.as_array())
+        if excess > 0:
+            raise ParameterError(f"start inertia tensor lies {excess:.3g} outside the "
+                                 "tensor-component box")
+
+    def check_bounds_used(self, names) -> None:
+        """ParameterError for a bound on something that is not searched."""
+        usable = set(self.variables) | {n for n in INERTIA_NAMES if n in self.free}
+        for n in names:
+            if n not in usable:
+                raise ParameterError(f"--bound {n}: not a free variable "
+                                     f"(searched: {', '.join(sorted(usable))})")
+
     def box_violation(self, params_array) -> float:
         """Largest excess of a tensor component outside its box (0 when inside);
         only components that are free (the fixed ones are the base's)."""

@@ -87,12 +87,20 @@ def fine_constraints(params: Parameters, state, options: Options, n_fine: int = 
     return {"fine_min_normal_force": n_min, "fine_min_clearance": clear, "fine_status": "ok"}
 
 
-def verify_record(problem: Problem, rec: dict, *, tol: float = VERIFY_TOL) -> dict:
+def verify_record(problem: Problem, rec: dict, *, tol: float = VERIFY_TOL,
+                  return_fixed_point: bool = False):
     """Re-verify the gait of a record (see module doc); a JSON-ready dict.
 
     ``verified`` is True when the tight re-solve converged within residual_tol
-    and every constraint holds on the fine trajectory.
+    and every constraint holds on the fine trajectory.  With
+    ``return_fixed_point``: (dict, the tight FixedPointResult, Parameters).
     """
+    if return_fixed_point:
+        return _verify(problem, rec, tol)
+    return _verify(problem, rec, tol)[0]
+
+
+def _verify(problem: Problem, rec: dict, tol: float):
     params = _params_of(rec)
     opts = Options(rtol=tol, atol=tol, t_max=problem.options.t_max,
                    max_steps=max(problem.options.max_steps, 50000),
@@ -104,7 +112,7 @@ def verify_record(problem: Problem, rec: dict, *, tol: float = VERIFY_TOL) -> di
                state_change=float(np.max(np.abs(fp.state - x0))))
     if not fp.success:
         out["verified"] = False
-        return out
+        return out, fp, params
     fd = find_fixed_point(Walker(params, opts), fp.state, tol=1e-12, jacobian="fd")
     mod = nontrivial_moduli(fp.eigenvalues)
     out.update(
@@ -144,4 +152,4 @@ def verify_record(problem: Problem, rec: dict, *, tol: float = VERIFY_TOL) -> di
     out["constraints"] = constraints
     out["constraint_ok"] = {k: bool(v) for k, v in checks.items()}
     out["verified"] = bool(all(checks.values()))
-    return out
+    return out, fp, params

@@ -1,0 +1,112 @@
+"""``passivewalk optimize``: search the free parameters for the most stable gait.
+
+Prints (``--json``) the best gait as ``fixed-point --json`` does, re-solved at
+rtol = atol = 1e-13, plus ``params`` (all 13), ``constraints`` (each value, on
+the fine trajectory), ``lower_bound`` and ``start_lower_bound`` (geometric mean
+of the 7 nontrivial eigenvalue moduli), ``start_max_abs_eigenvalue``,
+``fd_max_abs_eigenvalue``, ``evaluations``, ``verified``, ``seed``, ``free``,
+``seconds`` and ``stop_reasons``.  Exit 0 with a verified optimum, 1 without,
+2 on bad input (one line on stderr).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from passivewalk.model.parameters import ParameterError, parse_assignment
+
+__all__ = ["add_optimize_parser", "cmd_optimize"]
+
+
+def add_optimize_parser(sub) -> None:
+    p = sub.add_parser("optimize", help="minimise max|lambda| over free parameters "
+                                        "(CMA-ES with restarts, constraints, verification)")
+    p.add_argument("--free", required=True, metavar="NAME,NAME,...",
+                   help="free parameters ('inertia' = the six tensor components)")
+    p.add_argument("--bound", action="append", default=[], metavar="NAME=LO:HI",
+                   help="box of a free parameter (repeatable; also k1..k3, r1..r3)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="change a fixed parameter of the start (repeatable)")
+    p.add_argument("--preset", default="coleman2001", help="start gait (default coleman2001)")
+    p.add_argument("--min-clearance", type=float, default=0.0028,
+                   help="least swing-foot clearance (default 0.0028, the paper's gait)")
+    p.add_argument("--min-normal-force", type=float, default=1e-3,
+                   help="least stance normal force (default 1e-3)")
+    p.add_argument("--static-margin", type=float, default=0.0,
+                   help="least Zcm - R1 (default 0: the walker cannot stand)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--budget-s", type=float, default=60.0, help="wall-clock budget, s")
+    p.add_argument("--max-evals", type=int, default=200000, help="evaluation budget")
+    p.add_argument("--starts", type=int, default=2, help="independent starts (default 2)")
+    p.add_argument("--jobs", type=int, default=2, help="parallel processes for the starts")
+    p.add_argument("--history", metavar="PATH", help="write every evaluation "
+                                                     "(.parquet, else CSV)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_optimize)
+
+
+def _problem(args):
+    from passivewalk.analyses.optimize.objective import make_problem
+    from passivewalk.analyses.optimize.space import parse_bound, parse_free
+    free = parse_free(args.free)
+    bounds = dict(parse_bound(b) for b in args.bound)
+    fixed = dict(parse_assignment(s) for s in args.set)
+    for name, what in ((args.budget_s, "--budget-s"),):
+        if not name > 0:
+            raise ParameterError(f"{what} must be > 0, got {name}")
+    if args.starts < 1 or args.jobs < 1 or args.max_evals < 10:
+        raise ParameterError("--starts and --jobs must be >= 1, --max-evals >= 10")
+    problem = make_problem(free, bounds, preset=args.preset, fixed=fixed,
+                           min_clearance=args.min_clearance,
+                           min_normal_force=args.min_normal_force,
+                           static_margin=args.static_margin)
+    problem.space.check_bounds_used(bounds)
+    problem.space.check_start()
+    return problem
+
+
+def cmd_optimize(args) -> int:
+    from passivewalk.analyses.gait import GaitSolution, gait_to_dict
+    from passivewalk.analyses.optimize.run import optimize, write_history
+    from passivewalk.analyses.optimize.verify import verify_record
+    problem = _problem(args)
+    res = optimize(problem, starts=args.starts, seed=args.seed, budget_s=args.budget_s,
+                   max_evals=args.max_evals, n_jobs=args.jobs)
+    if args.history:
+        write_history(res.records, args.history)
+    sv = res.start_verification or {}
+    if res.best is None:
+        d = {"status": "no_feasible_gait", "reason": "no feasible evaluation",
+             "evaluations": len(res.records), "start_lower_bound": sv.get("lower_bound")}
+        if args.json:
+            print(json.dumps(d))
+        else:
+            print(f"status: {d['status']} ({d['reason']})")
+        return 1
+    ver, fp, params = verify_record(problem, res.best, return_fixed_point=True)
+    d = gait_to_dict(GaitSolution(params, fp, None))
+    d.update(
+        params=params.as_dict(), constraints=ver.get("constraints"),
+        constraint_ok=ver.get("constraint_ok"), verified=ver.get("verified", False),
+        lower_bound=ver.get("lower_bound"), start_lower_bound=sv.get("lower_bound"),
+        start_max_abs_eigenvalue=sv.get("max_abs_eigenvalue"),
+        fd_max_abs_eigenvalue=ver.get("fd_max_abs_eigenvalue"),
+        search_max_abs_eigenvalue=res.best["max_abs_eigenvalue"],
+        evaluations=int(len(res.records)), free=list(problem.space.free),
+        variables=list(problem.space.variables), seed=args.seed,
+        seconds=round(res.seconds, 2),
+        stop_reasons={str(k): v for k, v in res.stop_reasons.items()},
+        history=args.history)
+    if args.json:
+        print(json.dumps(d))
+    else:
+        print(f"max|lambda| {d['max_abs_eigenvalue']:.7f} (start "
+              f"{d['start_max_abs_eigenvalue']:.7f}); lower bound {d['lower_bound']:.5f} "
+              f"(start {d['start_lower_bound']:.5f}); {d['evaluations']} evaluations in "
+              f"{d['seconds']} s; verified {d['verified']}")
+        for k, v in d["params"].items():
+            print(f"  {k:6s} {v: .8f}")
+        for k, v in (d["constraints"] or {}).items():
+            print(f"  {k:18s} {v:.6g}")
+    return 0 if d["verified"] else 1
