@@ -92,6 +92,15 @@ class Problem:
     path_step : largest substep of a warm-start path, unit-cube max norm.
     options : step-map options for the search (verification uses 1e-13).
     max_friction, friction_metric : optional friction constraint (see module doc).
+    fitness_power : None: the fitness of a gait is max|lambda| itself; a number p:
+        the power mean (mean |lambda_i|^p)^(1/p) of the 7 nontrivial moduli, a
+        smooth surrogate between the geometric mean and max|lambda| (the records'
+        objective stays max|lambda|, and the best record is chosen by it).
+        Default 16: the optimum has several eigenvalue pairs of nearly equal
+        modulus, where max|lambda| has kinked level sets that CMA-ES follows
+        slowly; measured on the 12-parameter problem (seed 1, 120 s, one core):
+        best max|lambda| 0.675 with p = 16 against 0.751 with the plain max.
+        The polish uses the plain max.
     """
 
     space: SearchSpace
@@ -105,6 +114,7 @@ class Problem:
     options: Options = field(default_factory=Options)
     max_friction: float | None = None
     friction_metric: Callable | None = None
+    fitness_power: float | None = 16.0
 
     def __post_init__(self) -> None:
         x = np.asarray(self.start_state, dtype=float)
@@ -335,7 +345,8 @@ class Evaluator:
                     zip(pr.space.variables, pr.space.to_values(u))})
         rec.update({n: float("nan") for n in STATE_COLUMNS})
         rec.update(period=float("nan"), max_abs_eigenvalue=float("nan"),
-                   lower_bound=float("nan"), zero_eigenvalue=float("nan"))
+                   lower_bound=float("nan"), zero_eigenvalue=float("nan"),
+                   score=float("nan"))
         rec.update({n: float("nan") for n in CONSTRAINT_COLUMNS})
         imin, tri = _inertia_metrics(p_arr)
         d = dict(zip(PARAM_NAMES, p_arr))
@@ -405,6 +416,10 @@ class Evaluator:
                    residual=float(fp.residual), min_clearance=float(fp.min_clearance),
                    min_normal_force=float(fp.min_normal_force), on_branch=True,
                    det_sign=_det_sign(fp))
+        score = float(mod[0])
+        if pr.fitness_power is not None:
+            score = float(np.mean(mod ** pr.fitness_power) ** (1.0 / pr.fitness_power))
+        rec["score"] = score
         viol = []
         if not fp.min_clearance >= pr.min_clearance:
             viol.append(((pr.min_clearance - fp.min_clearance) / max(pr.min_clearance, 1e-3),
@@ -421,9 +436,9 @@ class Evaluator:
                                  f"friction required {value:.4g} > {pr.max_friction:g}"))
         if viol:
             rec.update(status="infeasible", reason="; ".join(v[1] for v in viol),
-                       fitness=float(mod[0]) + PENALTY * sum(v[0] for v in viol))
+                       fitness=score + PENALTY * sum(v[0] for v in viol))
         else:
-            rec.update(status="ok", reason="feasible", feasible=True, fitness=float(mod[0]))
+            rec.update(status="ok", reason="feasible", feasible=True, fitness=score)
 
     def _finish(self, rec: dict, t_start: float) -> dict:
         now = time.perf_counter()

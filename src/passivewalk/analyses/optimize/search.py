@@ -33,6 +33,7 @@ Job functions for a workflow: ``run_start`` (one start: records), then
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -200,17 +201,19 @@ def polish(problem: Problem, records, seed: int, *, max_evals: int = 2000,
            budget_s: float | None = None, workers: int = 1, sigma0: float = POLISH_SIGMA,
            start_id: int = -1, progress: Callable[[str], None] | None = None) -> StartResult:
     """Local polish: CMA-ES with small step size from the best feasible record of
-    ``records`` (all starts), the archive rebuilt from their gaits.  Returns the
+    ``records`` (all starts), the archive rebuilt from their gaits, on the plain
+    max|lambda| (no power-mean surrogate).  Returns the
     polish's own records (phase "polish", start_id ``start_id``, evaluation
     indices continuing after the largest in ``records``)."""
     best = best_feasible(records)
     clock = _Clock(budget_s, max_evals, progress, "polish")
+    problem = dataclasses.replace(problem, fitness_power=None)
     if best is None:
         return StartResult(start_id, seed, [], "no feasible record to polish", 0.0)
     index0 = 1 + max(int(r["evaluation"]) for r in records)
     ev = Evaluator(problem, start_id=start_id, phase="polish", workers=workers, t0=clock.t0,
                    index0=index0)
-    for a in anchors_from_records(problem, records, limit=200):
+    for a in anchors_from_records(problem, records, limit=50):
         ev.add_anchor(a)
     out: list = []
     x0 = problem.space.to_unit(np.array([best[f"var_{n}"] for n in problem.space.variables]))

@@ -1,0 +1,139 @@
+"""Gait optimisation: the inertia parameterisation, records of infeasible
+candidates, a small optimisation (feasible, not worse than the start), determinism."""
+
+import math
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from passivewalk.model.parameters import (PARAM_NAMES, ParameterError, ParameterWarning,
+                                          Parameters, TRIANGLE_TOLERANCE, get_preset)
+from passivewalk.analyses.optimize.space import (INERTIA_NAMES, K_MIN, SearchSpace,
+                                                 inertia_from_moments, moments_from_inertia,
+                                                 parse_bound, parse_free)
+from passivewalk.analyses.optimize.objective import (CONSTRAINT_COLUMNS, Evaluator,
+                                                     lower_bound, make_problem,
+                                                     nontrivial_moduli)
+from passivewalk.analyses.optimize.search import best_feasible, run_start
+from passivewalk.analyses.optimize.run import optimize
+
+PAPER = get_preset("coleman2001").params
+ALL12 = [n for n in PARAM_NAMES if n != "R2"]
+
+
+def _inertia_space():
+    return SearchSpace(free=tuple(INERTIA_NAMES), base=PAPER)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6))
+def test_every_box_point_is_a_valid_tensor(u):
+    sp = _inertia_space()
+    assert sp.variables == ("k1", "k2", "k3", "r1", "r2", "r3")
+    arr = sp.param_array(np.array(u))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ParameterWarning)   # not even a rounding warning
+        p = Parameters.from_array(arr)
+    eig = np.linalg.eigvalsh(p.inertia_tensor())
+    assert eig[0] >= 2 * K_MIN ** 2 * (1 - 1e-9)
+    assert eig[2] - eig[0] - eig[1] <= 1e-12
+
+
+def test_inertia_round_trip():
+    # a valid tensor: exact round trip
+    t = inertia_from_moments([0.02, 0.05, 0.11], [0.3, -0.7, 1.1])
+    s, r, clipped = moments_from_inertia(t)
+    assert clipped == 0.0
+    np.testing.assert_allclose(inertia_from_moments(s, r), t, atol=1e-14)
+    # the paper's tensor breaks the triangle inequality by 1.6e-5: one second moment
+    # is clipped, and the tensor comes back within that rounding
+    s, r, clipped = moments_from_inertia(PAPER.inertia_tensor())
+    assert 0 < clipped < TRIANGLE_TOLERANCE
+    back = inertia_from_moments(s, r)
+    assert np.max(np.abs(back - PAPER.inertia_tensor())) < 2e-5
+    # through the search space (unit cube and back), all 12 free
+    sp = SearchSpace(free=tuple(ALL12), base=PAPER)
+    u, _ = sp.unit_of(PAPER)
+    np.testing.assert_allclose(sp.param_array(u), PAPER.as_array(), atol=2e-5)
+
+
+def test_parsing_and_bad_input():
+    assert parse_free("alpha, W") == ("alpha", "W")
+    assert parse_free("inertia")[:2] == ("Ixx", "Iyy")
+    assert parse_bound("alpha=0.01:0.2") == ("alpha", (0.01, 0.2))
+    for bad in ("alpha,Foo", "R2", ""):
+        with pytest.raises(ParameterError):
+            parse_free(bad)
+    for bad in ("alpha=0.2", "alpha=0.3:0.1", "Foo=0:1", "alpha=a:b"):
+        with pytest.raises(ParameterError):
+            parse_bound(bad)
+    sp = SearchSpace(free=("alpha",), base=PAPER, bounds={"alpha": (0.08, 0.1)})
+    with pytest.raises(ParameterError, match="outside its box"):
+        sp.check_start()
+
+
+def test_lower_bound_is_geometric_mean():
+    ev = np.array([0.8 + 0.1j, 0.8 - 0.1j, 0.5, -0.2, 1e-16, 0.3j, -0.3j, 0.1])
+    m = nontrivial_moduli(ev)
+    assert len(m) == 7 and m[0] == pytest.approx(abs(0.8 + 0.1j))
+    assert lower_bound(ev) == pytest.approx(np.prod(m) ** (1 / 7))
+    assert lower_bound(ev) <= m[0]
+
+
+def test_infeasible_candidates_are_rows():
+    pr = make_problem(["R1", "Zcm", "Xcm"], {"R1": (0.0, 0.6), "Zcm": (0.0, 1.0)})
+    ev = Evaluator(pr)
+    u0 = pr.start_unit
+    start = ev.evaluate_batch([u0])[0]
+    assert start["status"] == "ok" and start["feasible"] and start["evaluation"] == 0
+    assert start["max_abs_eigenvalue"] == pytest.approx(0.8391559, abs=1e-5)
+    # R1 above Zcm: the walker could stand -> rejected before any gait is solved
+    u_stand = pr.space.to_unit([0.5, 0.3137, 0.0])
+    # far from the start in Xcm: the gait is lost on the way (or found infeasible)
+    u_far = pr.space.to_unit([0.1236, 0.3137, 0.45])
+    recs = ev.evaluate_batch([u_stand, u_far])
+    assert [r["evaluation"] for r in recs] == [1, 2]
+    assert recs[0]["status"] == "infeasible" and "could stand" in recs[0]["reason"]
+    assert recs[0]["static_margin"] < 0 and not recs[0]["feasible"]
+    assert recs[1]["status"] != "ok" and recs[1]["reason"]
+    for r in recs:
+        assert math.isfinite(r["fitness"]) and r["fitness"] > start["fitness"]
+        for c in CONSTRAINT_COLUMNS:
+            assert c in r
+        assert set(PARAM_NAMES) <= set(r)
+    # a clearance constraint the start cannot meet: its row says so
+    pr2 = make_problem(["W"], min_clearance=0.01)
+    r2 = Evaluator(pr2).evaluate_batch([pr2.start_unit])[0]
+    assert r2["status"] == "infeasible" and "clearance" in r2["reason"]
+    assert r2["on_branch"] and r2["fitness"] > r2["max_abs_eigenvalue"]
+
+
+def test_small_optimisation_feasible_and_not_worse():
+    pr = make_problem(["alpha", "W"])
+    res = optimize(pr, starts=1, seed=3, budget_s=60, max_evals=120, n_jobs=1, progress=None)
+    df = res.records
+    start = df[(df.start_id == 0) & (df.evaluation == 0)].iloc[0]
+    assert res.best is not None and res.best["feasible"]
+    assert res.best["max_abs_eigenvalue"] <= start["max_abs_eigenvalue"] + 1e-12
+    assert res.verification["verified"]
+    assert res.verification["min_clearance"] >= pr.min_clearance
+    assert abs(res.verification["exact_minus_fd"]) < 1e-6
+    assert res.verification["lower_bound"] <= res.verification["max_abs_eigenvalue"]
+    assert set(df.phase) <= {"search", "polish"} and len(df) <= 120
+    assert df.groupby("start_id").evaluation.apply(lambda e: e.is_unique).all()
+
+
+def test_deterministic_for_a_seed():
+    pr = make_problem(["alpha", "W"])
+    a = run_start(pr, 0, 7, max_evals=40)
+    b = run_start(pr, 0, 7, max_evals=40, workers=2)
+    c = run_start(pr, 0, 8, max_evals=40)
+    cols = ["alpha", "W", "max_abs_eigenvalue", "status", "fitness"]
+    fa, fb = pd.DataFrame(a.records)[cols], pd.DataFrame(b.records)[cols]
+    pd.testing.assert_frame_equal(fa, fb)
+    assert not np.array_equal(fa[["alpha", "W"]].to_numpy(),
+                              pd.DataFrame(c.records)[["alpha", "W"]].to_numpy())
+    assert best_feasible(a.records)["evaluation"] == best_feasible(b.records)["evaluation"]

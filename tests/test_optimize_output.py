@@ -1,0 +1,97 @@
+"""Output of the gait optimisation: the CLI's JSON and history file, the history
+figure's plotted data, the comparison table."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from passivewalk.cli import main
+from passivewalk.model.parameters import PARAM_NAMES, get_preset
+from passivewalk.presentation.optimization import (comparison_table, format_comparison,
+                                                   history_curves, history_figure,
+                                                   plot_history)
+
+PAPER = get_preset("coleman2001").params
+
+
+@pytest.fixture(scope="module")
+def cli_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("opt")
+    hist = d / "history.csv"
+    import io
+    import contextlib
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = main(["optimize", "--free", "alpha,W", "--bound", "W=0.3:0.4", "--budget-s", "30",
+                   "--max-evals", "80", "--starts", "1", "--jobs", "1", "--seed", "2",
+                   "--json", "--history", str(hist)])
+    return rc, json.loads(buf.getvalue()), pd.read_csv(hist)
+
+
+def test_cli_json(cli_run):
+    rc, d, hist = cli_run
+    assert rc == 0 and d["status"] == "ok" and d["verified"]
+    assert list(d["params"]) == list(PARAM_NAMES)
+    assert 0.3 <= d["params"]["W"] <= 0.4
+    for k in ("state", "period", "eigenvalues", "max_abs_eigenvalue", "min_clearance",
+              "min_normal_force", "residual", "constraints", "lower_bound",
+              "start_lower_bound", "evaluations"):
+        assert d[k] is not None, k
+    assert d["max_abs_eigenvalue"] <= d["start_max_abs_eigenvalue"] + 1e-9
+    assert d["lower_bound"] <= d["max_abs_eigenvalue"]
+    assert d["constraints"]["min_clearance"] >= 0.0028
+    assert d["evaluations"] == len(hist)
+    assert {"evaluation", "start_id", "status", "reason", "elapsed_s"} <= set(hist.columns)
+
+
+@pytest.mark.parametrize("argv", [
+    ["optimize", "--free", "alpha,Nope"],
+    ["optimize", "--free", "alpha", "--bound", "alpha=1:0"],
+    ["optimize", "--free", "alpha", "--bound", "W=0.1:0.5"],
+    ["optimize", "--free", "alpha", "--bound", "alpha=0.1:0.2"],     # start outside
+    ["optimize", "--free", "alpha", "--budget-s", "0"],
+])
+def test_cli_bad_input(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("passivewalk: error:")
+
+
+def _records():
+    # start 0: feasible 0.9, infeasible 0.1 (must not count), feasible 0.8, 0.85
+    rows = [(0, 0, True, 0.9), (0, 1, False, 0.1), (0, 2, True, 0.8), (0, 3, True, 0.85),
+            (1, 0, False, 0.5), (1, 1, True, 0.95), (1, 2, True, 0.7),
+            (-1, 4, True, 0.69)]
+    return pd.DataFrame(rows, columns=["start_id", "evaluation", "feasible",
+                                       "max_abs_eigenvalue"])
+
+
+def test_history_curves_and_figure(tmp_path):
+    df = _records()
+    c = history_curves(df)
+    np.testing.assert_array_equal(c[0][0], [0, 1, 2, 3])
+    np.testing.assert_allclose(c[0][1], [0.9, 0.9, 0.8, 0.8])
+    np.testing.assert_array_equal(c[1][0], [1, 2])
+    np.testing.assert_allclose(c[1][1], [0.95, 0.7])
+    fig = history_figure(df, reference=0.839, lower_bound=0.6)
+    ax = fig.axes[0]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    assert {"start 0", "start 1", "polish"} <= set(lines)
+    np.testing.assert_allclose(lines["start 0"].get_ydata(), [0.9, 0.9, 0.8, 0.8])
+    np.testing.assert_allclose(lines["polish"].get_ydata(), [0.69])
+    assert any(np.allclose(ln.get_ydata(), 0.839) for ln in ax.get_lines())
+    paths = plot_history(df, tmp_path / "hist", formats=("png",))
+    assert paths[0].exists() and paths[0].read_bytes()[:4] == b"\x89PNG"
+
+
+def test_comparison_table():
+    opt = PAPER.replace(alpha=0.05, W=0.4)
+    t = comparison_table(opt, PAPER, free=["alpha", "W"])
+    assert list(t.parameter) == list(PARAM_NAMES)
+    row = t.set_index("parameter").loc["alpha"]
+    assert row.paper == 0.0702 and row.optimum == 0.05
+    assert row.difference == pytest.approx(-0.0202) and row.free
+    assert not t.set_index("parameter").loc["Zcm"].free
+    assert "alpha" in format_comparison(t).splitlines()[1]
