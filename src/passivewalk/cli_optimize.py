@@ -69,7 +69,6 @@ def _problem(args):
 def cmd_optimize(args) -> int:
     from passivewalk.analyses.gait import GaitSolution, gait_to_dict
     from passivewalk.analyses.optimize.run import optimize, write_history
-    from passivewalk.analyses.optimize.verify import verify_record
     problem = _problem(args)
     res = optimize(problem, starts=args.starts, seed=args.seed, budget_s=args.budget_s,
                    max_evals=args.max_evals, n_jobs=args.jobs)
@@ -84,7 +83,7 @@ def cmd_optimize(args) -> int:
         else:
             print(f"status: {d['status']} ({d['reason']})")
         return 1
-    ver, fp, params = verify_record(problem, res.best, return_fixed_point=True)
+    ver, fp, params = res.verification, res.fixed_point, res.params
     d = gait_to_dict(GaitSolution(params, fp, None))
     d.update(
         params=params.as_dict(), constraints=ver.get("constraints"),

@@ -45,6 +45,8 @@ class OptimizationResult:
     start_verification: dict | None
     stop_reasons: dict = field(default_factory=dict)
     seconds: float = 0.0
+    fixed_point: object = None       # the best's FixedPointResult at 1e-13
+    params: object = None            # the best's Parameters
 
 
 def records_frame(records) -> pd.DataFrame:
@@ -70,17 +72,17 @@ def _one_start(problem, start_id, seed, max_evals, budget_s, workers, progress):
 
 def finish(problem: Problem, records, *, seed: int = 0, max_evals: int = 2000,
            budget_s: float | None = None, workers: int = 1,
-           progress: Callable[[str], None] | None = None) -> tuple[list, dict | None,
-                                                                    dict | None, dict | None]:
+           progress: Callable[[str], None] | None = None) -> tuple:
     """Polish the best feasible record of ``records`` (all starts), verify it and
-    the start gait.  Returns (polish records, best, verification, start verification)."""
+    the start gait.  Returns (polish records, best, (verification, FixedPointResult,
+    Parameters) or None, start verification)."""
     records = list(records)
     pol = polish(problem, records, seed, max_evals=max_evals, budget_s=budget_s,
                  workers=workers, progress=progress)
     allrec = records + pol.records
     best = best_feasible(allrec)
     start = next((r for r in records if r["evaluation"] == 0 and r["on_branch"]), None)
-    ver = verify_record(problem, best) if best is not None else None
+    ver = verify_record(problem, best, return_fixed_point=True) if best is not None else None
     sver = verify_record(problem, start) if start is not None else None
     return pol.records, best, ver, sver
 
@@ -99,7 +101,7 @@ def optimize(problem: Problem, *, starts: int = 2, seed: int = 0, budget_s: floa
         raise ValueError("starts must be >= 1")
     n_jobs = max(1, min(int(n_jobs), starts))
     waves = math.ceil(starts / n_jobs)
-    reserve = min(10.0, 0.1 * budget_s)
+    reserve = min(20.0, 0.1 * budget_s)     # process start-up, verification
     search_s = max(1.0, (budget_s * (1 - polish_fraction) - reserve) / waves)
     per_start_evals = max(1, int(max_evals * (1 - polish_fraction)) // starts)
     args = [(problem, k, seed, per_start_evals, search_s, workers, progress)
@@ -116,5 +118,6 @@ def optimize(problem: Problem, *, starts: int = 2, seed: int = 0, budget_s: floa
         problem, records, seed=seed, max_evals=max(1, int(max_evals * polish_fraction)),
         budget_s=pol_s, workers=workers, progress=progress)
     stops = {res.start_id: res.stop_reason for res in results}
-    return OptimizationResult(records_frame(records + pol_records), best, ver, sver, stops,
-                              time.perf_counter() - t0)
+    v, fp, params = ver if ver is not None else (None, None, None)
+    return OptimizationResult(records_frame(records + pol_records), best, v, sver, stops,
+                              time.perf_counter() - t0, fp, params)
