@@ -137,3 +137,17 @@ def test_deterministic_for_a_seed():
     assert not np.array_equal(fa[["alpha", "W"]].to_numpy(),
                               pd.DataFrame(c.records)[["alpha", "W"]].to_numpy())
     assert best_feasible(a.records)["evaluation"] == best_feasible(b.records)["evaluation"]
+
+
+def test_problem_from_config():
+    from passivewalk.analyses.optimize.run import problem_from_config
+    pr = problem_from_config({"free": ["alpha", "W"], "bounds": {"W": [0.3, 0.4]},
+                              "min_clearance": 1e-3, "fixed": {"R2": 0.0}})
+    assert pr.space.variables == ("alpha", "W") and pr.space.bounds["W"] == (0.3, 0.4)
+    assert pr.min_clearance == 1e-3
+    with pytest.raises(ParameterError, match="unknown key"):
+        problem_from_config({"free": "alpha", "budget": 3})
+    with pytest.raises(ParameterError, match="required"):
+        problem_from_config({})
+    with pytest.raises(ParameterError, match="outside"):
+        problem_from_config({"free": "W", "bounds": {"W": [0.5, 0.6]}})

@@ -20,7 +20,47 @@ from passivewalk.analyses.optimize.search import best_feasible, polish, run_star
 from passivewalk.analyses.optimize.verify import verify_record
 
 __all__ = ["OptimizationResult", "optimize", "finish", "start_seed", "records_frame",
-           "write_history", "stderr_progress"]
+           "write_history", "stderr_progress", "problem_from_config", "CONFIG_KEYS"]
+
+#: Keys of an optimisation study's config section (all but ``free`` optional).
+#: Problem keys: free, bounds, preset, fixed, min_clearance, min_normal_force,
+#: static_margin, fitness_power, path_step.  Run keys (not part of the Problem):
+#: starts, seed, budget_s, max_evals, polish_evals, polish_budget_s.
+PROBLEM_KEYS = ("free", "bounds", "preset", "fixed", "min_clearance", "min_normal_force",
+                "static_margin", "fitness_power", "path_step")
+RUN_KEYS = ("starts", "seed", "budget_s", "max_evals", "polish_evals", "polish_budget_s")
+CONFIG_KEYS = PROBLEM_KEYS + RUN_KEYS
+
+
+def problem_from_config(cfg: dict) -> Problem:
+    """A Problem from a config mapping (see CONFIG_KEYS; ``free`` a list or a
+    comma-separated string, ``bounds`` name -> [lo, hi]); ParameterError naming
+    an unknown key or a bad value.  The start must lie in the box."""
+    from passivewalk.model.parameters import ParameterError
+    from passivewalk.analyses.optimize.objective import make_problem
+    from passivewalk.analyses.optimize.space import parse_free
+    unknown = sorted(set(cfg) - set(CONFIG_KEYS))
+    if unknown:
+        raise ParameterError(f"optimisation config: unknown key {unknown[0]!r}; known: "
+                             f"{', '.join(CONFIG_KEYS)}")
+    if "free" not in cfg:
+        raise ParameterError("optimisation config: 'free' is required")
+    free = cfg["free"]
+    free = parse_free(free if isinstance(free, str) else ",".join(free))
+    bounds = {}
+    for k, v in (cfg.get("bounds") or {}).items():
+        try:
+            lo, hi = (float(x) for x in v)
+        except (TypeError, ValueError):
+            raise ParameterError(f"optimisation config: bounds.{k} must be [lo, hi]") from None
+        bounds[k] = (lo, hi)
+    kw = {k: cfg[k] for k in ("min_clearance", "min_normal_force", "static_margin",
+                              "fitness_power", "path_step") if k in cfg}
+    problem = make_problem(free, bounds, preset=cfg.get("preset", "coleman2001"),
+                           fixed=cfg.get("fixed"), **kw)
+    problem.space.check_bounds_used(bounds)
+    problem.space.check_start()
+    return problem
 
 
 def stderr_progress(msg: str) -> None:
