@@ -64,6 +64,8 @@ def run(target: int, budget_s: float, seed: int, history: str | None) -> dict:
         "target": target, "goal": goal, "max_abs_eigenvalue": m,
         "reached": bool(m is not None and m <= goal and d.get("verified")),
         "verified": d.get("verified"), "fd_max_abs_eigenvalue": d.get("fd_max_abs_eigenvalue"),
+        "fd_max_abs_eigenvalue_h1e_6": d.get("fd_max_abs_eigenvalue_h1e_6"),
+        "eigenvalue_condition": d.get("eigenvalue_condition"),
         "lower_bound": d.get("lower_bound"), "start_max_abs_eigenvalue":
             d.get("start_max_abs_eigenvalue"), "start_lower_bound": d.get("start_lower_bound"),
         "evaluations": d.get("evaluations"), "wall_s": round(wall, 1),

@@ -91,6 +91,8 @@ def cmd_optimize(args) -> int:
         lower_bound=ver.get("lower_bound"), start_lower_bound=sv.get("lower_bound"),
         start_max_abs_eigenvalue=sv.get("max_abs_eigenvalue"),
         fd_max_abs_eigenvalue=ver.get("fd_max_abs_eigenvalue"),
+        fd_max_abs_eigenvalue_h1e_6=ver.get("fd_max_abs_eigenvalue_h1e-6"),
+        eigenvalue_condition=ver.get("eigenvalue_condition"),
         search_max_abs_eigenvalue=res.best["max_abs_eigenvalue"],
         evaluations=int(len(res.records)), free=list(problem.space.free),
         variables=list(problem.space.variables), seed=args.seed,

@@ -3,8 +3,11 @@
 * the gait is re-solved at rtol = atol = 1e-13 (Newton to 1e-12, warm-started
   from the record's state), and must stay within ``problem.residual_tol``;
 * its eigenvalues come from the exact Jacobian (variational equations) and from
-  central differences (``fixedpoint.fd_jacobian``, step 1e-5); both max|lambda|
-  are reported with their difference;
+  central differences (``fixedpoint.fd_jacobian``, steps 1e-5 and 1e-6); the
+  max|lambda| of each are reported, with the largest eigenvalue condition number
+  (an optimum often has a near-defective cluster of eigenvalues, whose moduli
+  then move by far more than the Jacobian's error: the FD values converge to
+  the exact one as h falls, but slowly);
 * the constraints are re-evaluated on a fine trajectory: the step is
   integrated at 1e-13 with every accepted state recorded, a cubic Hermite
   interpolant (exact derivatives at the nodes) is sampled at ``n_fine`` points,
@@ -24,7 +27,7 @@ from scipy.optimize import minimize_scalar
 
 from passivewalk.model.dynamics import foot_height, normal_force, rhs
 from passivewalk.model.parameters import PARAM_NAMES, ParameterWarning, Parameters
-from passivewalk.solvers.fixedpoint import find_fixed_point
+from passivewalk.solvers.fixedpoint import fd_jacobian, find_fixed_point
 from passivewalk.solvers.stepmap import Options, Walker
 from passivewalk.analyses.optimize.objective import (Problem, STATE_COLUMNS, lower_bound,
                                                      nontrivial_moduli)
@@ -38,6 +41,20 @@ def _params_of(rec: dict) -> Parameters:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
         return Parameters.from_array([rec[n] for n in PARAM_NAMES])
+
+
+def _max_condition(J: np.ndarray) -> float:
+    """Largest eigenvalue condition number 1/|cos(left, right eigenvector)| among
+    the 7 nontrivial eigenvalues (1 for a normal matrix; huge near a defective one)."""
+    ev, V = np.linalg.eig(J)
+    try:
+        W = np.linalg.inv(V).conj().T
+    except np.linalg.LinAlgError:
+        return float("inf")
+    keep = np.argsort(np.abs(ev))[1:]
+    kappa = [np.linalg.norm(W[:, i]) * np.linalg.norm(V[:, i]) / abs(np.vdot(W[:, i], V[:, i]))
+             for i in keep]
+    return float(max(kappa))
 
 
 def fine_constraints(params: Parameters, state, options: Options, n_fine: int = 4000) -> dict:
@@ -128,6 +145,14 @@ def _verify(problem: Problem, rec: dict, tol: float):
                    exact_minus_fd=float(mod[0] - mfd[0]))
     else:
         out.update(fd_max_abs_eigenvalue=None, fd_status=fd.status, fd_reason=fd.reason)
+    # A smaller central-difference step (the FD error of the Jacobian falls like h^2
+    # until integration noise ~tol/h): near-defective eigenvalue clusters (which
+    # minimising max|lambda| tends to create) amplify the FD Jacobian's error by
+    # their condition number, so the two steps show whether FD has converged.
+    Jf, _r = fd_jacobian(Walker(params, opts), fp.state, 1e-6)
+    out["fd_max_abs_eigenvalue_h1e-6"] = (float(nontrivial_moduli(np.linalg.eigvals(Jf))[0])
+                                          if Jf is not None else None)
+    out["eigenvalue_condition"] = _max_condition(fp.jacobian)
     fine = fine_constraints(params, fp.state, opts)
     out.update(fine)
     margin = float(params.Zcm - params.R1)
