@@ -26,7 +26,7 @@ def cli_run(tmp_path_factory):
     with contextlib.redirect_stdout(buf):
         rc = main(["optimize", "--free", "alpha,W", "--bound", "W=0.3:0.4", "--budget-s", "30",
                    "--max-evals", "80", "--starts", "1", "--jobs", "1", "--seed", "2",
-                   "--json", "--history", str(hist)])
+                   "--json", "--history", str(hist), "--figures", str(d / "opt")])
     return rc, json.loads(buf.getvalue()), pd.read_csv(hist)
 
 
@@ -44,6 +44,8 @@ def test_cli_json(cli_run):
     assert d["constraints"]["min_clearance"] >= 0.0028
     assert d["evaluations"] == len(hist)
     assert {"evaluation", "start_id", "status", "reason", "elapsed_s"} <= set(hist.columns)
+    names = sorted(p.rsplit("/", 1)[-1] for p in d["figures"])
+    assert names == ["opt_eigenvalues.png", "opt_gait.png", "opt_history.png"]
 
 
 @pytest.mark.parametrize("argv", [
@@ -95,3 +97,11 @@ def test_comparison_table():
     assert row.difference == pytest.approx(-0.0202) and row.free
     assert not t.set_index("parameter").loc["Zcm"].free
     assert "alpha" in format_comparison(t).splitlines()[1]
+
+
+def test_cli_help(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["optimize", "--help"])
+    assert e.value.code == 0
+    out = capsys.readouterr().out
+    assert "usage: passivewalk optimize" in out and "--free" in out

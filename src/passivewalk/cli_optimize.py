@@ -42,6 +42,8 @@ def add_optimize_parser(sub) -> None:
     p.add_argument("--jobs", type=int, default=2, help="parallel processes for the starts")
     p.add_argument("--history", metavar="PATH", help="write every evaluation "
                                                      "(.parquet, else CSV)")
+    p.add_argument("--figures", metavar="STEM", help="write STEM_history, STEM_gait and "
+                                                     "STEM_eigenvalues (.png)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_optimize)
 
@@ -64,6 +66,16 @@ def _problem(args):
     problem.space.check_bounds_used(bounds)
     problem.space.check_start()
     return problem
+
+
+def _figures(stem, res, params, fp, sv) -> list[str]:
+    from passivewalk.presentation.optimization import plot_history, plot_optimum
+    written = plot_history(res.records, f"{stem}_history", formats=("png",),
+                           reference=sv.get("max_abs_eigenvalue"),
+                           lower_bound=(res.verification or {}).get("lower_bound"))
+    written += plot_optimum(params, fp.state, fp.eigenvalues, stem, formats=("png",),
+                            reference=sv.get("max_abs_eigenvalue"), title="optimum")
+    return [str(w) for w in written]
 
 
 def cmd_optimize(args) -> int:
@@ -99,6 +111,8 @@ def cmd_optimize(args) -> int:
         seconds=round(res.seconds, 2),
         stop_reasons={str(k): v for k, v in res.stop_reasons.items()},
         history=args.history)
+    if args.figures:
+        d["figures"] = _figures(args.figures, res, params, fp, sv)
     if args.json:
         print(json.dumps(d))
     else:

@@ -17,7 +17,7 @@ from passivewalk.model.parameters import PARAM_NAMES, Parameters
 from passivewalk.presentation.figures import DEFAULT_FORMATS, save_figure
 
 __all__ = ["history_curves", "history_figure", "plot_history", "comparison_table",
-           "format_comparison"]
+           "format_comparison", "plot_optimum"]
 
 
 def history_curves(records: pd.DataFrame) -> dict[int, tuple[np.ndarray, np.ndarray]]:
@@ -93,3 +93,23 @@ def format_comparison(table: pd.DataFrame) -> str:
         lines.append(f"{row.parameter:9s}  {row.paper:10.4f}  {row.optimum:11.6f}  "
                      f"{row.difference:+11.6f}  {'yes' if row.free else 'no'}")
     return "\n".join(lines)
+
+
+def plot_optimum(params: Parameters, state, eigenvalues, stem, *, steps: int = 2,
+                 reference: float | None = None, title: str | None = None,
+                 animation: str | None = None, formats: Iterable[str] = DEFAULT_FORMATS,
+                 options=None) -> list:
+    """The optimum's Fig. 2 (``stem``_gait), its eigenvalues with the unit circle
+    (``stem``_eigenvalues; ``reference``: e.g. the start's max|lambda| as a dotted
+    circle) and, with ``animation`` (a .gif path), its animation.  Paths written."""
+    from passivewalk.analyses.trajectory import simulate_gait
+    from passivewalk.presentation.figures import plot_eigenvalues, plot_gait
+    traj = simulate_gait(params, np.asarray(state, dtype=float), steps, options=options)
+    written = plot_gait(traj, f"{stem}_gait", title=title, formats=formats)
+    written += plot_eigenvalues(eigenvalues, f"{stem}_eigenvalues", title=title,
+                                reference=reference, formats=formats)
+    if animation:
+        from passivewalk.presentation.animation import animate_walker
+        written.append(animate_walker(params, np.asarray(state, dtype=float), 6, animation,
+                                      15, options=options, title=title))
+    return written

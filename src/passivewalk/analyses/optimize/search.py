@@ -137,9 +137,22 @@ class _Clock:
                           f"best feasible max|lambda| {b}{extra}")
 
 
+#: A CMA-ES run stops (and IPOP restarts) when its best fitness improved by less
+#: than STALL_REL (relative) over the last STALL_EVALS_PER_DIM x d evaluations.
+#: Measured motive: in 600 s runs without it, no run ever met cma's own stopping
+#: criteria, and starts stuck at 0.47 and 0.64 for over 4000 evaluations
+#: (benchmarks/optimize_targets.py histories), so IPOP never restarted.
+STALL_REL = 0.005
+STALL_EVALS_PER_DIM = 200
+
+
 def _run_cma(ev: Evaluator, records: list, x0, sigma0, seed, popsize, clock: _Clock,
-             max_evals: int, tag: dict) -> str:
+             max_evals: int, tag: dict, stall: bool = True) -> str:
     es = _cma(x0, sigma0, seed, popsize, max(1, max_evals - len(records)))
+    window = STALL_EVALS_PER_DIM * len(x0)
+    trace: list = []           # (evaluations in this run, best fitness so far)
+    n_run = 0
+    best_f = float("inf")
     while True:
         if len(records) >= max_evals:
             return "evaluation budget"
@@ -156,8 +169,17 @@ def _run_cma(ev: Evaluator, records: list, x0, sigma0, seed, popsize, clock: _Cl
         records.extend(recs)
         if len(recs) < len(X):
             return "evaluation budget"
-        es.tell(X, [r["fitness"] for r in recs])
+        fit = [r["fitness"] for r in recs]
+        es.tell(X, fit)
+        n_run += len(recs)
+        best_f = min(best_f, min(fit))
+        trace.append((n_run, best_f))
         clock.report(len(records), best_feasible(records), f", sigma {es.sigma:.3g}")
+        if stall and n_run >= window:
+            old = next((f for n, f in reversed(trace) if n <= n_run - window), None)
+            if old is not None and math.isfinite(old) and best_f > old - STALL_REL * abs(old):
+                return (f"stagnation: best fitness {best_f:.5g} improved by less than "
+                        f"{100 * STALL_REL:g} % over {window} evaluations")
 
 
 def run_start(problem: Problem, start_id: int, seed: int, *, max_evals: int = 20000,
@@ -167,6 +189,7 @@ def run_start(problem: Problem, start_id: int, seed: int, *, max_evals: int = 20
     """One independent start: IPOP-CMA-ES from the problem's start point.
 
     Evaluation 0 is the start gait itself (Newton from ``problem.start_state``).
+    A run ends by cma's own criteria or by stagnation (STALL_REL, STALL_EVALS_PER_DIM).
     Restart k uses population (4 + 3 ln d) 2^(k mod 7) (the doubling starts over
     after 6 doublings, so a generation stays short) and seed 1000 seed + k.  Stops
     at ``max_evals`` evaluations, ``budget_s`` seconds, or after max_restarts
@@ -220,7 +243,7 @@ def polish(problem: Problem, records, seed: int, *, max_evals: int = 2000,
     try:
         pop = 4 + int(3 * math.log(problem.space.dim))
         reason = _run_cma(ev, out, x0, sigma0, 1000 * seed + 999, pop, clock, max_evals,
-                          {"restart": 0})
+                          {"restart": 0}, stall=False)
         clock.report(len(out), best_feasible(out), f", stopped: {reason}", force=True)
     finally:
         ev.close()
