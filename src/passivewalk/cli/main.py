@@ -302,6 +302,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     from passivewalk.cli.branch import register as register_branch
     register_branch(sub, _add_model_args)
+    from passivewalk.cli.optimize import add_optimize_parser
+    add_optimize_parser(sub)
     return ap
 
 
