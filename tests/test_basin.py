@@ -9,6 +9,7 @@ from passivewalk.analyses.basin import (OUTCOMES, STATE_NAMES, branch_of, classi
                                project_many, project_to_section, ray_radii, slice_grid,
                                slice_summary)
 from passivewalk.model.dynamics import foot_height, foot_height_rate
+from passivewalk.solvers.stepmap import Walker
 
 
 @pytest.fixture(scope="module")
@@ -88,11 +89,40 @@ def test_outcome_classification_constructed_cases(params, xs):
     assert w["outcome"].astype(str)[0] == "walking" and w["steps"][0] == 3
 
 
-def test_default_conv_tol_and_scales(params, xs):
+def test_default_conv_tol_and_scales(params, p, xs):
+    """Scales = half the range of each state component over a step, against the extrema
+    of a scipy DOP853 trajectory (dense output, bounded minimiser); the documented values
+    (docstrings of gait_scales and default_conv_tol) must hold too."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import minimize_scalar
+    from passivewalk.model import dynamics as Dyn
+    T = Walker(params).step(xs).period
+    sol = solve_ivp(lambda t, x: Dyn.rhs_py(x, p), (0, T), xs, method="DOP853",
+                    rtol=1e-12, atol=1e-12, dense_output=True)
+    ts = np.linspace(0, T, 801)
+    X = sol.sol(ts)
+    half = np.empty(8)
+    for k in range(8):
+        ext = []
+        for sign in (1, -1):
+            i = int(np.argmin(sign * X[k]))
+            lo, hi = ts[max(i - 1, 0)], ts[min(i + 1, len(ts) - 1)]
+            r = minimize_scalar(lambda t: sign * sol.sol(t)[k], bounds=(lo, hi),
+                                method="bounded", options={"xatol": 1e-10})
+            ext.append(sign * min(r.fun, sign * X[k, i]))
+        half[k] = 0.5 * (ext[1] - ext[0])
     sc = gait_scales(xs, params)
-    assert sc.shape == (8,) and np.all(sc > 0)
-    assert 0.005 < sc[1] < 0.03          # psi swings by about +-0.014 over a step
-    assert default_conv_tol(xs, params) == pytest.approx(1e-2 * np.delete(sc, 3).min())
+    assert sc.shape == (8,)
+    # the code reads the extrema off the recorded integrator steps (~33 per step), so
+    # it is close to, never above, the true half range: measured up to 2.1e-3 low
+    # (dpsi).  A factor (full range, missing 1/2) or a wrong component fails by >> 5e-3.
+    np.testing.assert_allclose(sc, half, rtol=5e-3)
+    assert np.all(sc <= half * (1 + 1e-9))
+    documented = [0.099, 0.014, 0.147, 0.294, 0.17, 0.057, 0.47, 0.50]
+    np.testing.assert_allclose(sc, documented, rtol=0.02)
+    tol = default_conv_tol(xs, params)
+    assert tol == pytest.approx(1e-2 * np.delete(half, 3).min(), rel=2e-3)
+    assert tol == pytest.approx(1.4e-4, rel=0.01)
 
 
 @pytest.fixture(scope="module")

@@ -75,9 +75,12 @@ def test_corrupt_part_names_the_file_and_overwrites_nothing(tiny_parts, tmp_path
         assert not [p for p in agg.parent.iterdir() if p.name.endswith(".tmp")]
     finally:
         bad.write_bytes(good_bytes)
+    # once the part is repaired, the rebuilt aggregate equals the one before the fault
+    table_before = pq.read_table(pa.BufferReader(before))
     S.run_aggregate(spec, parts, str(agg))
-    assert D.tables_equal(pq.read_table(agg), pa.Table.from_pylist(pq.read_table(agg).to_pylist(),
-                                                                  schema=pq.read_schema(agg)))
+    rebuilt = pq.read_table(agg)
+    assert rebuilt.num_rows == table_before.num_rows > 0
+    assert D.tables_equal(rebuilt, table_before)
 
 
 def test_disk_full_leaves_no_partial_file(tmp_path, monkeypatch):
@@ -169,48 +172,93 @@ def _check(cfg):
     S.reproduce_studies(cfg, studies)
 
 
-values = st.one_of(st.none(), st.booleans(), st.integers(-5, 50),
-                   st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=8),
-                   st.lists(st.integers(), max_size=2), st.dictionaries(st.text(max_size=4),
-                                                                        st.integers(), max_size=2))
-paths = st.sampled_from([
-    ("solver", "rtol"), ("solver", "bogus"), ("studies", "tiny", "seed", "preset"),
-    ("studies", "tiny", "seed", "set"), ("studies", "tiny", "grid", 0, "count"),
-    ("studies", "tiny", "grid", 0, "start"), ("studies", "tiny", "grid", 1, "param"),
-    ("studies", "tiny", "grid", 1, "stop"), ("studies", "tiny", "extra"),
-    ("basins", "paper_tiny", "n_steps"), ("basins", "paper_tiny", "a", "coord"),
-    ("basins", "paper_tiny", "study"), ("reproduce",), ("figures",), ("unknown_top",),
-])
+# Each editable path with values whose outcome is decided *before* the check, from
+# the schema's and load_studies' documented rules: (valid values, invalid values).
+# Boundary cases whose outcome the docs leave open (nan, inf, ties) are in neither.
+_junk = st.one_of(st.none(), st.text(max_size=8), st.lists(st.integers(), max_size=2))
+_notnum = st.one_of(st.none(), st.booleans(), st.text(max_size=8),
+                    st.lists(st.integers(), max_size=2))
+_any = st.one_of(_junk, st.booleans(), st.integers(-5, 50), st.floats(-10, 10))
+_ok_float = lambda lo, hi: st.floats(lo, hi)
+EDITS = {
+    ("solver", "rtol"): (_ok_float(1e-14, 1e-3), st.one_of(_notnum, st.floats(-10, 0))),
+    ("solver", "bogus"): (None, _any),
+    ("studies", "tiny", "seed", "preset"): (
+        st.just("coleman2001"),
+        st.one_of(st.text(max_size=8).filter(lambda v: v != "coleman2001"),
+                  st.integers(), st.none())),
+    ("studies", "tiny", "seed", "set"): (
+        st.one_of(st.just({}), st.fixed_dictionaries({"alpha": st.floats(0.01, 0.1)}),
+                  st.fixed_dictionaries({"Zcm": st.floats(0.2, 0.4)})),
+        st.one_of(st.just({"bogus": 1.0}), st.just({"alpha": "x"}), st.just({"R1": 1.5}),
+                  st.just({"W": -1.0}), st.integers(), st.text(max_size=4))),
+    ("studies", "tiny", "grid", 0, "count"): (
+        st.integers(1, 5), st.one_of(st.integers(-5, 0), st.just(1.5), st.just("3"),
+                                     st.none(), st.booleans())),
+    ("studies", "tiny", "grid", 0, "start"): (
+        _ok_float(-0.5, 0.07), st.one_of(_notnum, _ok_float(0.08, 10))),  # stop is 0.074
+    ("studies", "tiny", "grid", 1, "param"): (
+        st.sampled_from(["Xcm", "Ycm", "Zcm", "R1"]),
+        st.one_of(st.sampled_from(["beta", "", "w"]), st.integers(), st.none())),
+    ("studies", "tiny", "grid", 1, "stop"): (
+        _ok_float(0.43, 0.9), st.one_of(_notnum, _ok_float(-5, 0.2))),      # start is 0.24
+    ("studies", "tiny", "extra"): (None, _any),
+    ("basins", "paper_tiny", "n_steps"): (
+        st.integers(1, 100), st.one_of(st.integers(-5, 0), st.just(2.5), _notnum)),
+    ("basins", "paper_tiny", "a", "coord"): (          # b perturbs dpsi
+        st.sampled_from(["phi", "psi", "theta_st", "dphi", "dtheta_st", "dtheta_sw"]),
+        st.one_of(st.sampled_from(["theta_sw", "dpsi", "bogus"]), st.integers(), st.none())),
+    ("basins", "paper_tiny", "study"): (
+        st.just("paper"), st.one_of(st.just("nosuch"), st.integers(), st.none())),
+    ("reproduce",): (
+        st.sampled_from([[], ["paper"]]),
+        st.one_of(st.just(["nosuch"]), st.just("paper"), st.integers(), st.none())),
+    ("figures",): (st.booleans(), st.one_of(st.integers(0, 1), st.text(max_size=3), st.none())),
+    ("unknown_top",): (None, _any),
+}
+
+
+@st.composite
+def config_edits(draw):
+    """(path, value, valid) triples on distinct paths, the outcome chosen first."""
+    paths = draw(st.lists(st.sampled_from(sorted(EDITS, key=str)), min_size=1, max_size=3,
+                          unique=True))
+    out = []
+    for path in paths:
+        good, bad = EDITS[path]
+        valid = good is not None and draw(st.booleans())
+        out.append((path, draw(good if valid else bad), valid))
+    return out
+
+
+def _apply(cfg, path, value):
+    d = cfg
+    for k in path[:-1]:
+        d = d.setdefault(k, {}) if isinstance(d, dict) else d[k]
+    d[path[-1]] = value
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(st.tuples(paths, values), min_size=1, max_size=3))
-def test_random_config_edits_fail_naming_the_key(edits):
+@given(config_edits())
+def test_random_config_edits_are_accepted_iff_valid(edits):
+    """Valid edits pass the workflow's checks; any invalid edit fails, naming its key."""
     import copy
     from snakemake.exceptions import WorkflowError
     from jsonschema import ValidationError
     count_case("config edits")
     cfg = copy.deepcopy(BASE)
-    for path, value in edits:
-        d = cfg
-        for k in path[:-1]:
-            if isinstance(d, dict):
-                d = d.setdefault(k, {})
-            elif isinstance(d, list) and isinstance(k, int) and k < len(d):
-                d = d[k]
-            else:
-                d = None
-                break
-        if isinstance(d, dict) or (isinstance(d, list) and isinstance(path[-1], int)
-                                   and path[-1] < len(d)):
-            d[path[-1]] = value
+    for path, value, _ in edits:
+        _apply(cfg, path, value)
+    expect_ok = all(v for _, _, v in edits)
     try:
         _check(cfg)
     except (WorkflowError, ValidationError, S.StudyConfigError) as exc:
+        assert not expect_ok, f"valid edits {edits} rejected: {str(exc)[:300]}"
         msg = str(exc)
-        assert msg.strip()
-        named = {str(k) for path, _ in edits for k in path if isinstance(k, str)}
+        named = {str(k) for path, _, v in edits if not v for k in path if isinstance(k, str)}
         assert any(k in msg for k in named), msg[:500]
+    else:
+        assert expect_ok, f"invalid edits accepted: {[e for e in edits if not e[2]]}"
 
 
 @pytest.mark.parametrize("name", ["../evil", "/abs", "a/b", "x y", ".hidden", ""])

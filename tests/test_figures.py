@@ -14,14 +14,31 @@ from passivewalk.analyses.trajectory import simulate_gait
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-def _check(paths, formats=("png", "svg")):
+def colour_fraction(png) -> float:
+    """Fraction of a PNG's pixels that are coloured (saturation > 0.15): the data.
+    Axes, ticks, text and background are black, white or grey, so a figure whose
+    data were not drawn scores ~0."""
+    import matplotlib.image as mpimg
+    img = mpimg.imread(png)[..., :3].astype(float)
+    sat = img.max(axis=2) - img.min(axis=2)
+    return float(np.mean(sat > 0.15))
+
+
+def _check(paths, formats=("png", "svg"), min_colour=0.005):
+    """Well-formed files (PNG magic, SVG root) that show data: the decoded PNG is not
+    blank and has coloured (data) pixels; the SVG has drawn paths."""
     assert [p.suffix for p in paths] == [f".{f}" for f in formats]
     for p in paths:
         assert p.exists() and p.stat().st_size > 1000, p
         if p.suffix == ".png":
             assert p.read_bytes()[:8] == PNG_MAGIC
+            frac = colour_fraction(p)
+            assert frac > min_colour, f"{p}: only {frac:.4f} of the pixels show data"
         else:
-            assert ET.parse(p).getroot().tag.endswith("svg")
+            root = ET.parse(p).getroot()
+            assert root.tag.endswith("svg")
+            drawn = [e for e in root.iter() if e.tag.endswith(("path", "image", "use"))]
+            assert len(drawn) > 20, f"{p}: {len(drawn)} drawn elements"
 
 
 @pytest.fixture(scope="module")
@@ -105,11 +122,51 @@ def test_cli_plot_gait_and_basin_slice(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "g.png" in out and "g_eigenvalues.png" in out
     assert (tmp_path / "g.png").exists() and (tmp_path / "g_eigenvalues.png").exists()
+    for name in ("g.png", "g_eigenvalues.png"):
+        assert colour_fraction(tmp_path / name) > 0.005, name
     stem = tmp_path / "s"
     assert main(["basin-slice", "--n-a", "3", "--n-b", "3", "--steps", "80", "--out", str(stem),
                  "--format", "png", "--quiet"]) == 0
-    assert (tmp_path / "s.png").exists()
+    assert colour_fraction(tmp_path / "s.png") > 0.05      # the coloured outcome cells
     t = pd.read_csv(tmp_path / "s.csv")
     assert len(t) == 9 and t.loc[4, "outcome"] == "converged"
     assert main(["basin-slice", "--a", "theta_sw", "--n-a", "3", "--n-b", "3",
                  "--out", str(stem), "--quiet"]) == 2
+
+
+def _drawn_figures(monkeypatch):
+    """Record every matplotlib Figure saved (to read the data in its axes)."""
+    import matplotlib.figure
+    saved = []
+    orig = matplotlib.figure.Figure.savefig
+
+    def spy(self, *a, **k):
+        saved.append(self)
+        return orig(self, *a, **k)
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", spy)
+    return saved
+
+
+def _plotted_points(fig):
+    """Every (x, y) point drawn as a line vertex or scatter offset in fig's axes."""
+    pts = []
+    for ax in fig.axes:
+        for ln in ax.get_lines():
+            pts.append(np.column_stack([ln.get_xdata(), ln.get_ydata()]).astype(float))
+        for c in ax.collections:
+            off = np.asarray(c.get_offsets(), dtype=float)
+            if off.size:
+                pts.append(off.reshape(-1, 2))
+    return np.vstack(pts) if pts else np.empty((0, 2))
+
+
+def test_eigenvalue_figure_shows_the_eigenvalues(gait, preset, tmp_path, monkeypatch):
+    """Every eigenvalue of the gait is drawn at (Re, Im) in the figure's axes."""
+    saved = _drawn_figures(monkeypatch)
+    F.plot_eigenvalues(gait.eigenvalues, tmp_path / "eig", dpi=40, formats=("png",),
+                       reference=preset.max_abs_eigenvalue)
+    assert saved
+    pts = _plotted_points(saved[-1])
+    for lam in gait.eigenvalues:
+        d = np.min(np.hypot(pts[:, 0] - lam.real, pts[:, 1] - lam.imag))
+        assert d < 1e-12, f"eigenvalue {lam} not drawn (nearest point {d:.3g} away)"

@@ -37,18 +37,77 @@ def _nudged(draw_dict):
     return d
 
 
+def _expected_problem(d):
+    """The first field that makes parameters d invalid, by the documented rules
+    (Parameters' docstring, MODEL.md), or None when they are valid.  Independent of
+    the validator: Cholesky for positive definiteness, and the second-moment tensor
+    S = tr(I)/2 - I (positive semidefinite iff the principal moments satisfy the
+    triangle inequality) for realizability; a margin of 1e-9 around the inertia boundaries is
+    left undecided ("?")."""
+    for n in PARAM_NAMES:
+        if not math.isfinite(d[n]):
+            return n
+    if abs(d["alpha"]) >= math.pi / 2:
+        return "alpha"
+    if d["W"] < 0:
+        return "W"
+    if not 0 <= d["R1"] < 1:
+        return "R1"
+    if d["R2"] != 0:
+        return "R2"
+    I = np.array([[d["Ixx"], d["Ixy"], d["Ixz"]], [d["Ixy"], d["Iyy"], d["Iyz"]],
+                  [d["Ixz"], d["Iyz"], d["Izz"]]])
+    with np.errstate(all="ignore"):
+        huge = not np.all(np.isfinite(I @ I))
+    if huge:
+        return "?"
+    scale = max(1e-300, np.abs(I).max())
+    def psd_margin(A, shift):
+        try:
+            np.linalg.cholesky(A + shift * np.eye(3))
+            return True
+        except np.linalg.LinAlgError:
+            return False
+    if not psd_margin(I, -1e-9 * scale):
+        return "?" if psd_margin(I, 1e-9 * scale) else "inertia"
+    S = np.trace(I) / 2 * np.eye(3) - I
+    tol = 1e-4      # documented allowance on I3 - I1 - I2 (= -2 lambda_min(S))
+    if not psd_margin(S, tol / 2 - 1e-9 * scale):
+        return "?" if psd_margin(S, tol / 2 + 1e-9 * scale) else "inertia"
+    return None
+
+
+def test_expected_problem_rules_on_known_cases():
+    assert _expected_problem(BASE) is None                       # the paper's (warns)
+    assert _expected_problem({**BASE, "W": -0.1}) == "W"
+    assert _expected_problem({**BASE, "R1": 1.0}) == "R1"
+    assert _expected_problem({**BASE, "Iyy": -0.1}) == "inertia"
+    assert _expected_problem({**BASE, "Iyy": 0.01}) == "inertia"    # triangle broken
+    assert _expected_problem({**BASE, "Ixx": math.nan}) == "Ixx"
+
+
 @FAST
 @given(st.dictionaries(st.sampled_from(PARAM_NAMES), any_float, max_size=4))
-def test_random_parameters_validate_or_name_the_field(changes):
+def test_random_parameters_are_accepted_iff_valid(changes):
+    """Outcome decided first by an independent predicate, then asserted both ways:
+    valid parameters construct; invalid ones raise a one-line error naming the field."""
     count("parameters")
+    d = _nudged(changes)
+    expected = _expected_problem(d)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            Parameters(**_nudged(changes))
+            Parameters(**d)
     except ParameterError as exc:
         msg = str(exc)
+        assert expected is not None, f"valid parameters {changes} rejected: {msg}"
         assert "\n" not in msg
-        assert any(n in msg for n in PARAM_NAMES) or "inertia" in msg
+        if expected == "inertia":
+            assert "inertia" in msg or "principal moments" in msg, msg
+        elif expected != "?":
+            assert f"parameter {expected}:" in msg, (expected, msg)
+    else:
+        assert expected in (None, "?"), f"invalid parameters {changes} accepted ({expected})"
 
 
 # Relative perturbations of the paper's parameters that stay valid often enough

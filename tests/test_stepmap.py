@@ -53,7 +53,19 @@ def test_recorded_trajectory_ends_on_the_ground(walker, preset, p):
     between = hs[peaks[0]:peaks[-1] + 1]
     assert len(peaks) >= 2
     assert r.min_clearance <= between.min() + 1e-15
-    assert r.min_clearance == pytest.approx(between.min(), abs=5e-4)
+    # ... and equal, to 1e-10, to the minimum located independently: scipy DOP853 at
+    # rtol 1e-13 with dense output, h_sw minimised by bounded Brent between the peaks
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import minimize_scalar
+    sol = solve_ivp(lambda _t, x: D.rhs_py(x, p), (0, r.period), xs[0], method="DOP853",
+                    rtol=1e-13, atol=1e-13, dense_output=True)
+    grid = np.linspace(t[peaks[0]], t[peaks[-1]], 2001)
+    hg = np.array([D.foot_height(sol.sol(s), p) for s in grid])
+    i = int(np.argmin(hg))
+    m = minimize_scalar(lambda s: D.foot_height(sol.sol(s), p), method="bounded",
+                        bounds=(grid[max(i - 1, 0)], grid[min(i + 1, 2000)]),
+                        options={"xatol": 1e-12})
+    assert r.min_clearance == pytest.approx(m.fun, abs=1e-10)
 
 
 # Constructed failures: each perturbation of q* (no section check) and the status it must give.

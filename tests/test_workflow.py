@@ -394,7 +394,13 @@ def test_interrupted_run_leaves_no_partial_parquet(run_b):
     # ... and the killed column has no file at all (only, possibly, a hidden temp file).
     killed = d / "results" / "dataset" / "study=tiny" / state["killed_in"] / "part-0.parquet"
     assert killed not in state["parts"]
-    assert not any(f.endswith(".parquet") and "/." in "/" + f for f in state["files"])
+    # Temp files are only the atomic writer's hidden ones (.<name>.<pid>.tmp,
+    # dataset._tmp_name), and the killed column holds nothing else: no visible partial.
+    tmp = re.compile(r"(^|/)\.[^/]+\.\d+\.tmp$")
+    assert not [f for f in state["files"] if f.endswith(".tmp") and not tmp.search(f)]
+    killed_dir = f"results/dataset/study=tiny/{state['killed_in']}/"
+    assert all(tmp.search(f) for f in state["files"] if f.startswith(killed_dir)), \
+        [f for f in state["files"] if f.startswith(killed_dir)]
 
 
 def test_rerun_completes_only_what_is_missing(run_b):
