@@ -396,7 +396,7 @@ def test_interrupted_run_leaves_no_partial_parquet(run_b):
     assert killed not in state["parts"]
     # Temp files are only the atomic writer's hidden ones (.<name>.<pid>.tmp,
     # dataset._tmp_name), and the killed column holds nothing else: no visible partial.
-    tmp = re.compile(r"(^|/)\.[^/]+\.\d+\.tmp$")
+    tmp = re.compile(r"(^|/)\.[^/]+(\.\d+)?\.tmp$")
     assert not [f for f in state["files"] if f.endswith(".tmp") and not tmp.search(f)]
     killed_dir = f"results/dataset/study=tiny/{state['killed_in']}/"
     assert all(tmp.search(f) for f in state["files"] if f.startswith(killed_dir)), \

@@ -1,0 +1,359 @@
+"""Mutation testing: plant realistic physics and numerics bugs, check the tests kill them.
+
+    nice -n 10 python benchmarks/mutants.py [--only NAME ...] [--list]
+        [--tests-rev REV] [--json results/mutants.json] [--workdir DIR] [--keep-going]
+
+Each mutant is a list of exact string replacements in ``src/passivewalk`` (every
+pattern must occur exactly the stated number of times, or the harness stops
+with an error: a mutant that silently does not apply would "survive" for
+nothing).  For each mutant the repository's tracked files are copied to a
+scratch directory (always the same path, mtimes kept, so numba's on-disk cache
+stays valid for the unmutated kernels), the patch is applied, derived code is
+regenerated when the bug is in the sympy derivation, and pytest runs a fast
+subset of the suite (``-x``: the first failure kills) with
+``PYTHONPATH=<copy>/src`` and a fresh ``PASSIVEWALK_CACHE_DIR`` per mutant.  A
+fresh cache is seeded from the unmutated run's compiled kernels only when the
+mutant leaves every kernel module unchanged (same ``_cache.source_hash``).
+
+The unmutated copy runs first with the union of the selected tests: a mutant is
+only "killed" if the same tests pass without it.
+
+``--tests-rev REV`` takes the tests (tests/, .test/) from git revision REV
+instead (e.g. the revision before the tests were tightened) and runs each
+mutant's ``old_tests``: evidence that the old tests missed a bug.
+
+Output: a table (mutant, killed/survived, seconds, the first failing test and
+its message) and a JSON report.  Slow: a mutant in a kernel module recompiles
+numba (~1 min on this machine).  Not part of the test suite (a benchmark).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PKG = "src/passivewalk"
+
+
+@dataclass(frozen=True)
+class Mutant:
+    """A planted bug: (file under src/passivewalk, old, new, occurrences) replacements."""
+    name: str
+    description: str
+    patches: tuple[tuple[str, str, str, int], ...]
+    tests: tuple[str, ...]
+    regenerate: bool = False          # the bug is in the derivation: regenerate _generated.py
+    old_tests: tuple[str, ...] = ()   # for --tests-rev: the old test(s) meant to catch it
+    kind: str = "physics"
+    slow: bool = False                # needs an end-to-end workflow run (minutes)
+
+
+PHYS = ("tests/test_physics.py", "tests/test_independent.py", "tests/test_stepmap.py")
+FP = ("tests/test_fixedpoint.py",)
+
+MUTANTS: list[Mutant] = [
+    Mutant("gravity_sign", "gravity's downhill component has the wrong sign",
+           (("model/derivation.py", "g = sp.Matrix([sp.sin(alpha), 0, -sp.cos(alpha)])",
+             "g = sp.Matrix([-sp.sin(alpha), 0, -sp.cos(alpha)])", 1),),
+           PHYS, regenerate=True),
+    Mutant("right_inertia_not_mirrored", "the right leg's inertia tensor is the left leg's (no M I M)",
+           (("model/derivation.py", "I_B = Mir * I_A * Mir", "I_B = I_A", 1),),
+           PHYS, regenerate=True),
+    Mutant("right_cm_not_mirrored", "the right leg's centre of mass at +Ycm (not mirrored)",
+           (("model/derivation.py", "GB = OB + RB * sp.Matrix([Xcm, -Ycm, Zcm])",
+             "GB = OB + RB * sp.Matrix([Xcm, Ycm, Zcm])", 1),),
+           PHYS, regenerate=True),
+    Mutant("contact_force_bias_dropped", "swing leg's velocity-bias term dropped from the contact force",
+           (("model/derivation.py", "aGB = JvB * udv + bvB", "aGB = JvB * udv", 1),),
+           ("tests/test_independent.py",) + PHYS[:1], regenerate=True,
+           old_tests=("tests/test_physics.py", "tests/test_stepmap.py")),
+    Mutant("impact_momentum_wrong_point", "heelstrike: total angular momentum about the old contact, not the new",
+           (("model/derivation.py", "pre = sp.Matrix.vstack(L_about(PB), sp.Matrix([LA_hinge]))",
+             "pre = sp.Matrix.vstack(L_about(sp.zeros(3, 1)), sp.Matrix([LA_hinge]))", 1),),
+           PHYS, regenerate=True),
+    Mutant("hinge_momentum_about_wrong_leg", "heelstrike: the hinge balance uses the swing leg, not the old stance leg",
+           (("model/derivation.py", "pre = sp.Matrix.vstack(L_about(PB), sp.Matrix([LA_hinge]))",
+             "pre = sp.Matrix.vstack(L_about(PB), sp.Matrix([LB_hinge]))", 1),),
+           PHYS, regenerate=True),
+    Mutant("swing_foot_height_disc_ignored", "h_sw is the height of the disc centre's projection, not its lowest point",
+           (("model/derivation.py", "PB = CB - R1 * uhat", "PB = CB - R1 * sp.Matrix([0, 0, 1])", 1),),
+           PHYS, regenerate=True),
+    Mutant("mirror_phi_sign", "leg swap: the heading is not mirrored (phi' = phi)",
+           (("model/impact.py", "    out[0] = -q[0]\n", "    out[0] = q[0]\n", 1),),
+           PHYS, kind="physics"),
+    Mutant("mirror_momentum_sign", "mirror of angular momentum: the y component flipped instead of x, z",
+           (("model/impact.py", "    b[0] = -b[0]\n    b[2] = -b[2]\n", "    b[1] = -b[1]\n", 1),),
+           PHYS),
+    Mutant("saltation_sign", "saltation term with the wrong sign",
+           (("solvers/stepmap.py", "Xt[i, j] = Phi[i, j] - (f[i] * gPhi[j] / gf",
+             "Xt[i, j] = Phi[i, j] + (f[i] * gPhi[j] / gf", 1),),
+           FP, kind="numerics"),
+    Mutant("heelstrike_mid_swing_accepted", "a mid-swing touch (theta_sw >= pi) is taken as the heelstrike",
+           (("solvers/stepmap.py", "    if x_pre[3] >= np.pi:\n", "    if x_pre[3] >= 10.0:\n", 1),),
+           ("tests/test_stepmap.py",), kind="numerics"),
+    Mutant("event_not_polished", "heelstrike time from the dense output only (no Newton polish)",
+           (("solvers/integrator.py", "                if abs(ge) <= 1e-14 or not (gde < 0.0):",
+             "                if True:", 1),),
+           ("tests/test_stepmap.py", "tests/test_independent.py"), kind="numerics"),
+    Mutant("clearance_sampled", "clearance read off the integrator steps, not located on the dense output",
+           (("solvers/integrator.py", "                s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)\n"
+             "                h_x = _dense_h(Fd, y, s_x, p, 0)\n                min_clear",
+             "                s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)\n"
+             "                h_x = min(g_prev, g_new)\n                min_clear", 1),),
+           ("tests/test_independent.py", "tests/test_stepmap.py"), kind="numerics",
+           old_tests=("tests/test_stepmap.py::test_recorded_trajectory_ends_on_the_ground",)),
+    Mutant("eigenvalues_sorted_by_real_part", "eigenvalues ordered by real part: the dominant modulus is lost",
+           (("solvers/fixedpoint.py", "order = np.lexsort((-ev.imag, -np.round(np.abs(ev), 12)))",
+             "order = np.lexsort((-ev.imag, -np.round(ev.real, 12)))", 1),),
+           FP, kind="numerics"),
+    Mutant("continuation_fold_guard_removed", "continuation: the det(J - I) sign-change (fold) guard removed",
+           (("solvers/continuation.py", "            if np.sign(d0) != np.sign(d1):",
+             "            if False:", 1),),
+           ("tests/test_continuation.py",), kind="numerics"),
+    Mutant("continuation_jump_guard_removed", "continuation: the branch-jump (corrector moved too far) guard removed",
+           (("solvers/continuation.py", "            if moved > 0.5 * predicted + 1e-8:",
+             "            if False:", 1),),
+           ("tests/test_continuation.py",), kind="numerics"),
+    Mutant("stale_jacobian_at_fixed_point", "eigenvalues from the reused (chord) Jacobian, not one at q*",
+           (("solvers/fixedpoint.py", "        if res <= tol:\n            if not J_at_x:",
+             "        if res <= tol:\n            if False:", 1),),
+           FP, kind="numerics"),
+    Mutant("newton_accepts_any_step", "Newton accepts a step that increases the residual",
+           (("solvers/fixedpoint.py", "                if res_try < need or res_try <= tol:",
+             "                if True:", 1),),
+           FP, kind="numerics"),
+    # --- the bugs the tightened tests (issue 14, item 2) are meant to catch -----------
+    Mutant("param_W_check_dropped", "negative hip width accepted",
+           (("model/parameters.py", "        if self.W < 0:\n", "        if self.W < -1e300:\n", 1),),
+           ("tests/test_robustness.py",), kind="validation",
+           old_tests=("tests/test_robustness.py::test_random_parameters_validate_or_name_the_field",)),
+    Mutant("grid_stop_before_start_accepted", "a study grid with stop < start is accepted",
+           (("study.py", "        if stop < start:\n            raise StudyConfigError(f\"{aw} ({param}):",
+             "        if False:\n            raise StudyConfigError(f\"{aw} ({param}):", 1),),
+           ("tests/test_faults.py::test_random_config_edits_are_accepted_iff_valid",),
+           kind="validation",
+           old_tests=("tests/test_faults.py::test_random_config_edits_fail_naming_the_key",)),
+    Mutant("aggregate_order_by_mtime", "aggregate rows in part-file modification order, not (col, row)",
+           (("study.py", "    for p in parts:\n        table = read_table(p)",
+             "    for p in sorted(parts, key=__import__('os').path.getmtime):\n        table = read_table(p)", 1),
+            ("study.py", "    recs.sort(key=lambda r: (r[\"col\"], r[\"row\"]))\n    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"
+             "    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]\n    if keys != want:",
+             "    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"
+             "    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]\n    if sorted(keys) != want:", 1)),
+           ("tests/test_faults.py::test_corrupt_part_names_the_file_and_overwrites_nothing",),
+           kind="dataset",
+           old_tests=("tests/test_faults.py::test_corrupt_part_names_the_file_and_overwrites_nothing",)),
+    Mutant("gait_scales_full_range", "gait scales are the full range, not half of it",
+           (("analyses/basin.py", "    s = 0.5 * (X.max(axis=0) - X.min(axis=0))",
+             "    s = (X.max(axis=0) - X.min(axis=0))", 1),),
+           ("tests/test_basin.py::test_default_conv_tol_and_scales",), kind="analysis",
+           old_tests=("tests/test_basin.py::test_default_conv_tol_and_scales",)),
+    Mutant("eigenvalue_figure_without_data", "the eigenvalue figure draws no eigenvalues",
+           (("presentation/figures.py", 'ax.scatter(ev.real, ev.imag, marker="x", color="C3", s=40, zorder=3, label="eigenvalues")',
+             'ax.scatter([], [], marker="x", color="C3", s=40, zorder=3, label="eigenvalues")', 1),),
+           ("tests/test_figures.py::test_eigenvalue_figure_shows_the_eigenvalues",
+            "tests/test_figures.py::test_eigenvalue_figure"), kind="figure",
+           old_tests=("tests/test_figures.py::test_eigenvalue_figure",)),
+    Mutant("visible_temp_file", "the atomic writer's temporary file is not hidden",
+           (("dataset.py", 'return path.with_name(f".{path.name}.{os.getpid()}.tmp")',
+             'return path.with_name(f"{path.name}.{os.getpid()}.tmp")', 1),),
+           ("tests/test_workflow.py::test_interrupted_run_leaves_no_partial_parquet",),
+           kind="dataset", slow=True,
+           old_tests=("tests/test_workflow.py::test_interrupted_run_leaves_no_partial_parquet",)),
+]
+assert all(n > 0 and a != b for m in MUTANTS for _, a, b, n in m.patches)
+assert len({m.name for m in MUTANTS}) == len(MUTANTS)
+
+
+class PatternError(RuntimeError):
+    pass
+
+
+def tracked_files(rev: str | None = None) -> list[str]:
+    out = subprocess.run(["git", "-C", str(ROOT), "ls-files"], capture_output=True, text=True,
+                         check=True).stdout
+    return [f for f in out.splitlines() if f]
+
+
+def make_copy(dest: Path, tests_rev: str | None) -> None:
+    """Tracked files of the working tree into dest (mtimes kept); tests/ and .test/ from
+    tests_rev when given."""
+    if dest.exists():
+        shutil.rmtree(dest)
+    dest.mkdir(parents=True)
+    for f in tracked_files():
+        src = ROOT / f
+        if not src.exists():
+            continue
+        if tests_rev and f.startswith(("tests/", ".test/")):
+            continue
+        (dest / f).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(src, dest / f)
+    if tests_rev:
+        arch = subprocess.run(["git", "-C", str(ROOT), "archive", tests_rev, "tests", ".test"],
+                              capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(dest)], input=arch, check=True)
+
+
+def apply(m: Mutant, dest: Path) -> None:
+    for rel, old, new, count in m.patches:
+        f = dest / PKG / rel
+        text = f.read_text()
+        found = text.count(old)
+        if found != count:
+            raise PatternError(f"mutant {m.name}: pattern found {found} times in {rel}, "
+                               f"expected {count}: {old[:80]!r}")
+        st = f.stat()
+        f.write_text(text.replace(old, new))
+        os.utime(f, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
+
+
+def env_for(dest: Path, cache: Path) -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(dest / "src")
+    env["PASSIVEWALK_CACHE_DIR"] = str(cache)
+    env.pop("NUMBA_CACHE_DIR", None)
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
+
+
+def source_hash(dest: Path, cache: Path) -> str:
+    r = subprocess.run([sys.executable, "-c",
+                        "from passivewalk._cache import source_hash; print(source_hash())"],
+                       env=env_for(dest, cache), capture_output=True, text=True, check=True)
+    return r.stdout.strip()
+
+
+def regenerate(dest: Path, cache: Path) -> None:
+    r = subprocess.run([sys.executable, "-c",
+                        "import sys; from passivewalk.model.derivation import main; "
+                        "sys.exit(main([]))"], env=env_for(dest, cache), cwd=dest,
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"regeneration failed: {r.stderr[-2000:]}")
+
+
+_FAIL_RE = re.compile(r"^(FAILED|ERROR) (\S+)(?: - (.*))?$", re.M)
+
+
+def run_tests(dest: Path, cache: Path, tests, timeout: float) -> dict:
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+           "-o", "addopts=", "-rfE", "--no-header", *tests]
+    t0 = time.perf_counter()
+    try:
+        r = subprocess.run(cmd, cwd=dest, env=env_for(dest, cache), capture_output=True,
+                           text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return {"returncode": None, "seconds": time.perf_counter() - t0, "first_failure": None,
+                "message": f"timeout after {timeout:g} s", "tail": ""}
+    out = r.stdout + r.stderr
+    m = _FAIL_RE.search(out)
+    return {"returncode": r.returncode, "seconds": round(time.perf_counter() - t0, 1),
+            "first_failure": m.group(2) if m else None,
+            "message": (m.group(3) or "")[:300] if m else "",
+            "tail": out.strip().splitlines()[-1] if out.strip() else ""}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", nargs="*", help="mutant names to run (default: all)")
+    ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument("--tests-rev", help="take tests/ and .test/ from this git revision and "
+                    "run each mutant's old_tests")
+    ap.add_argument("--slow", action="store_true", help="include mutants needing a workflow run")
+    ap.add_argument("--json", type=Path, help="write the JSON report here")
+    ap.add_argument("--workdir", type=Path, default=Path(tempfile.gettempdir()) / "pw-mutants")
+    ap.add_argument("--timeout", type=float, default=900.0, help="per pytest run, seconds")
+    args = ap.parse_args(argv)
+
+    mutants = [m for m in MUTANTS if (args.only is None or m.name in args.only)
+               and (args.slow or m.slow is False or (args.only and m.name in args.only))]
+    if args.tests_rev:
+        mutants = [m for m in mutants if m.old_tests]
+    if args.list:
+        for m in MUTANTS:
+            print(f"{m.name:36s} {m.kind:10s} {m.description}")
+        return 0
+    if not mutants:
+        print("no mutants selected", file=sys.stderr)
+        return 2
+    sel = lambda m: m.old_tests if args.tests_rev else m.tests
+    dest = args.workdir / "repo"
+    caches = args.workdir / "caches"
+    if caches.exists():
+        shutil.rmtree(caches)
+    caches.mkdir(parents=True)
+    t_all = time.perf_counter()
+
+    # Every pattern must apply (checked on a copy before anything runs).
+    make_copy(dest, args.tests_rev)
+    for m in mutants:
+        for rel, old, _new, count in m.patches:
+            found = (dest / PKG / rel).read_text().count(old)
+            if found != count:
+                raise PatternError(f"mutant {m.name}: pattern found {found} times in {rel}, "
+                                   f"expected {count}: {old[:80]!r}")
+
+    # Baseline: the unmutated copy passes every selected test (and warms a cache).
+    base_cache = caches / "baseline"
+    all_tests = sorted({t for m in mutants for t in sel(m)})
+    base_hash = source_hash(dest, base_cache)
+    print(f"baseline: {len(all_tests)} test selections ...", flush=True)
+    base = run_tests(dest, base_cache, all_tests, args.timeout)
+    print(f"baseline: rc={base['returncode']} {base['seconds']} s  {base['tail']}", flush=True)
+    if base["returncode"] != 0:
+        print(f"baseline fails: {base['first_failure']} {base['message']}", file=sys.stderr)
+        return 2
+
+    rows = []
+    for m in mutants:
+        t0 = time.perf_counter()
+        make_copy(dest, args.tests_rev)
+        apply(m, dest)
+        cache = caches / m.name
+        if m.regenerate:
+            regenerate(dest, cache)
+        if source_hash(dest, cache) == base_hash:
+            shutil.copytree(base_cache, cache)          # kernels unchanged: reuse them
+        res = run_tests(dest, cache, sel(m), args.timeout)
+        killed = res["returncode"] not in (0, 5)      # 5: no tests collected -> survived
+        row = {"name": m.name, "kind": m.kind, "description": m.description,
+               "tests": list(sel(m)), "killed": killed,
+               "seconds": round(time.perf_counter() - t0, 1), **res}
+        rows.append(row)
+        print(f"{m.name:36s} {'KILLED ' if killed else 'SURVIVED'} {row['seconds']:7.1f} s  "
+              f"{res['first_failure'] or ''}  {res['message'][:120]}", flush=True)
+        shutil.rmtree(cache, ignore_errors=True)
+
+    total = round(time.perf_counter() - t_all, 1)
+    survived = [r["name"] for r in rows if not r["killed"]]
+    print()
+    print(f"| mutant | kind | result | s | first failing test |")
+    print(f"|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['name']} | {r['kind']} | {'killed' if r['killed'] else '**survived**'} | "
+              f"{r['seconds']} | {r['first_failure'] or ''} |")
+    print(f"\n{len(rows) - len(survived)}/{len(rows)} killed in {total} s"
+          + (f"; survived: {', '.join(survived)}" if survived else ""))
+    report = {"tests_rev": args.tests_rev, "baseline": base, "mutants": rows,
+              "killed": len(rows) - len(survived), "total": len(rows), "survived": survived,
+              "seconds": total}
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(report, indent=1))
+    print(json.dumps({k: report[k] for k in ("killed", "total", "survived", "seconds")}))
+    return 0 if not survived else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
