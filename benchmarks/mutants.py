@@ -144,8 +144,10 @@ MUTANTS: list[Mutant] = [
            kind="validation",
            old_tests=("tests/test_faults.py::test_random_config_edits_fail_naming_the_key",)),
     Mutant("aggregate_order_by_mtime", "aggregate rows in part-file modification order, not (col, row)",
-           (("study.py", "    for p in parts:\n        table = read_table(p)",
-             "    for p in sorted(parts, key=__import__('os').path.getmtime):\n        table = read_table(p)", 1),
+           (("study.py", "    for p in parts:\n        table = read_table(p)\n        md = read_metadata(table)\n"
+             "        if md.get(\"config_hash\")",
+             "    for p in sorted(parts, key=__import__('os').path.getmtime):\n        table = read_table(p)\n"
+             "        md = read_metadata(table)\n        if md.get(\"config_hash\")", 1),
             ("study.py", "    recs.sort(key=lambda r: (r[\"col\"], r[\"row\"]))\n    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"
              "    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]\n    if keys != want:",
              "    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"

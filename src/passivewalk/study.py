@@ -1671,7 +1671,8 @@ def run_animation(spec: Mapping[str, Any], gait: Mapping[str, Any], seed: str, o
     log.info("wrote %s (%d bytes)", out, out.stat().st_size)
 
 
-def compare_with_expected(actual_path: str, expected_csv: str, tol: float = 1e-9) -> list[str]:
-    """Differences between an aggregate file and a CSV of expected rows."""
-    from passivewalk.dataset import read_csv
-    return compare_tables(read_table(actual_path), read_csv(expected_csv), tol=tol)
+def compare_with_expected(actual_path: str, expected_csv: str, **kw) -> list[str]:
+    """Differences between an aggregate file and a CSV of expected rows, per-column
+    tolerances (:mod:`passivewalk.golden`)."""
+    from passivewalk.golden import compare_with_expected as compare
+    return compare(actual_path, expected_csv, **kw)
