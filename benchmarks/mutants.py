@@ -207,14 +207,27 @@ def make_copy(dest: Path, tests_rev: str | None) -> None:
         subprocess.run(["tar", "-x", "-C", str(dest)], input=arch, check=True)
 
 
+def locate(m: Mutant, dest: Path, rel: str, old: str, count: int) -> Path:
+    """The file to patch: ``rel``, or -- after a module moved -- the one package file
+    holding the pattern exactly ``count`` times.  PatternError otherwise (never a
+    silent no-op)."""
+    f = dest / PKG / rel
+    if f.exists() and f.read_text().count(old) == count:
+        return f
+    hits = [g for g in sorted((dest / PKG).rglob("*.py")) if g.read_text().count(old) == count]
+    if len(hits) == 1:
+        print(f"note: mutant {m.name}: pattern found in {hits[0].relative_to(dest / PKG)}, "
+              f"not {rel}", file=sys.stderr)
+        return hits[0]
+    found = f.read_text().count(old) if f.exists() else "no file"
+    raise PatternError(f"mutant {m.name}: pattern found {found} times in {rel} (expected "
+                       f"{count}; {len(hits)} other files match): {old[:80]!r}")
+
+
 def apply(m: Mutant, dest: Path) -> None:
     for rel, old, new, count in m.patches:
-        f = dest / PKG / rel
+        f = locate(m, dest, rel, old, count)
         text = f.read_text()
-        found = text.count(old)
-        if found != count:
-            raise PatternError(f"mutant {m.name}: pattern found {found} times in {rel}, "
-                               f"expected {count}: {old[:80]!r}")
         st = f.stat()
         f.write_text(text.replace(old, new))
         os.utime(f, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
@@ -301,10 +314,7 @@ def main(argv=None) -> int:
     make_copy(dest, args.tests_rev)
     for m in mutants:
         for rel, old, _new, count in m.patches:
-            found = (dest / PKG / rel).read_text().count(old)
-            if found != count:
-                raise PatternError(f"mutant {m.name}: pattern found {found} times in {rel}, "
-                                   f"expected {count}: {old[:80]!r}")
+            locate(m, dest, rel, old, count)
 
     # Baseline: the unmutated copy passes every selected test (and warms a cache).
     base_cache = caches / "baseline"
