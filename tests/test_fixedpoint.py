@@ -104,3 +104,37 @@ def test_lost_branch_is_not_reached():
     assert sol.status == "not_reached"
     assert "continuation stopped" in sol.reason
     assert 0 < sol.continuation.s_reached < 1
+
+
+def test_returned_jacobian_is_the_one_at_the_fixed_point(walker, gait):
+    """Newton reuses (chord) Jacobians; the one returned, and its eigenvalues, must be
+    evaluated at the final iterate itself, not at an earlier one."""
+    r = walker.step_jacobian(gait.state, ground_tol=np.inf)
+    np.testing.assert_allclose(gait.jacobian, r.jacobian, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(gait.eigenvalues, sorted_eigenvalues(r.jacobian), rtol=0,
+                               atol=1e-12)
+
+
+class _Atan:
+    """Toy step map P(x) = x - atan(x) (componentwise), fixed point 0.  Undamped Newton
+    on F = -atan(x) diverges from |x| > 1.39; the line search must halve the steps."""
+
+    class R:
+        def __init__(self, x, J=None):
+            self.state, self.jacobian = x - np.arctan(x), J
+            self.success, self.status, self.reason = True, "ok", "ok"
+            self.period = self.min_clearance = self.min_normal_force = 1.0
+
+    def step(self, x, *, ground_tol=None):
+        return self.R(np.asarray(x, float))
+
+    def step_jacobian(self, x, *, ground_tol=None):
+        x = np.asarray(x, float)
+        return self.R(x, np.diag(1 - 1 / (1 + x ** 2)))
+
+
+def test_newton_line_search_rescues_an_overshooting_start():
+    x0 = np.full(8, 3.0)
+    fp = find_fixed_point(_Atan(), x0, max_iter=40)
+    assert fp.success, fp.reason
+    assert np.max(np.abs(fp.state)) <= 1e-12
