@@ -71,3 +71,61 @@ def test_reaches_target_on_a_monotone_branch():
     res = continue_gait(toy(-10, -1), P0.replace(alpha=0.01), x0, P0.replace(alpha=0.09))
     assert res.status == "ok" and res.s_reached == 1.0
     assert res.fixed_point.state[0] ** 3 - res.fixed_point.state[0] == pytest.approx(-1, abs=1e-9)
+
+
+def _toy_map(P, dP):
+    """A step-map model from P(x, c) and its Jacobian dP(x, c), c = (alpha - 0.01) / 0.08."""
+    class Toy:
+        def __init__(self, params):
+            self.c = (params.alpha - 0.01) / 0.08
+
+        def step(self, x, *, ground_tol=None):
+            return _Res(P(np.asarray(x, float), self.c))
+
+        def step_jacobian(self, x, *, ground_tol=None):
+            x = np.asarray(x, float)
+            return _Res(P(x, self.c), dP(x, self.c))
+    return Toy
+
+
+def test_eigenvalue_crossing_plus_one_stops_the_continuation():
+    """Fixed point x0 = c on a straight branch (the secant predicts it exactly, so only the
+    det(J - I) guard can notice) whose eigenvalue 1 + 0.4 (c - 0.5) crosses +1 at c = 0.5."""
+    def P(x, c):
+        y = 0.5 * x.copy()
+        y[0] = x[0] + (x[0] - c) * 0.4 * (c - 0.5)
+        return y
+
+    def dP(x, c):
+        J = 0.5 * np.eye(8)
+        J[0, 0] = 1 + 0.4 * (c - 0.5)
+        return J
+    P0 = get_preset("coleman2001").params
+    res = continue_gait(_toy_map(P, dP), P0.replace(alpha=0.01), np.zeros(8),
+                        P0.replace(alpha=0.09), max_rel_step=0.1)
+    assert res.status == "not_reached", res.reason
+    assert "crossed +1" in res.reason
+    assert res.s_reached <= 0.5 + 1e-12
+
+
+def test_branch_jump_is_refused():
+    """A branch that jumps (x0* = -1 for c < 0.5, +1 beyond), with the same eigenvalues on
+    both sides: det(J - I) keeps its sign, so only the corrector-distance guard can
+    notice; the continuation must stop before the jump, never land on +1."""
+    def P(x, c):
+        y = 0.5 * x.copy()
+        y[0] = x[0] - 0.2 * (x[0] - (1.0 if c >= 0.5 else -1.0))
+        return y
+
+    def dP(x, c):
+        J = 0.5 * np.eye(8)
+        J[0, 0] = 0.8
+        return J
+    P0 = get_preset("coleman2001").params
+    x0 = np.zeros(8)
+    x0[0] = -1.0
+    res = continue_gait(_toy_map(P, dP), P0.replace(alpha=0.01), x0, P0.replace(alpha=0.09),
+                        max_rel_step=0.1)
+    assert res.status == "not_reached", res.reason
+    assert all(x[0] == pytest.approx(-1.0) for _, x, _ in res.path)
+    assert res.s_reached < 0.5
