@@ -16,7 +16,7 @@ def test_paper_fixed_point_maps_to_itself_within_rounding(walker, preset, p):
     assert np.max(np.abs(r.state - x)) < 2.5e-5
     assert r.period == pytest.approx(preset.period, abs=2e-5)
     assert r.min_clearance > 0 and r.min_normal_force > 0
-    assert abs(D.foot_height(r.state, p)) < 1e-13   # every image lies on the section
+    assert abs(D.foot_height(r.state, p)) <= 1e-14  # every image lies on the section (polished)
 
 
 def test_compiled_and_reference_paths_agree(walker, preset):
@@ -46,7 +46,7 @@ def test_recorded_trajectory_ends_on_the_ground(walker, preset, p):
     assert t[0] == 0 and t[-1] == pytest.approx(r.period, abs=1e-15)
     assert np.all(np.diff(t) > 0)
     hs = np.array([D.foot_height(x, p) for x in xs])
-    assert abs(hs[-1]) < 1e-13 and np.all(hs[1:-1] > 0)
+    assert abs(hs[-1]) <= 1e-14 and np.all(hs[1:-1] > 0)   # event polished to 1e-14
     # clearance: the interior minimum of h_sw (between its first and last peak),
     # located on the dense output, so at or below every sample there
     peaks = [i for i in range(1, len(hs) - 1) if hs[i - 1] < hs[i] > hs[i + 1]]
