@@ -15,6 +15,16 @@ def test_two_step_gif(preset, gait, tmp_path):
     with Image.open(path) as im:
         assert im.format == "GIF"
         assert im.n_frames == 2 * 4 + 1
+        frames = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            frames.append(np.asarray(im.convert("RGB"), dtype=float))
+    # content, not only a file: every frame shows something (not blank), and the
+    # walker moves from frame to frame
+    for k, fr in enumerate(frames):
+        assert fr.std() > 1.0, f"frame {k} is blank"
+    moved = [np.abs(a - b).mean() for a, b in zip(frames, frames[1:])]
+    assert min(moved) > 0.01, moved
 
 
 def test_geometry(preset, gait):
