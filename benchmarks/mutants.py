@@ -258,7 +258,14 @@ def regenerate(dest: Path, cache: Path) -> None:
         raise RuntimeError(f"regeneration failed: {r.stderr[-2000:]}")
 
 
-_FAIL_RE = re.compile(r"^(FAILED|ERROR) (\S+)(?: - (.*))?$", re.M)
+_FAIL_RE = re.compile(r"^(FAILED|ERROR) (.+?)(?: - (.*))?$", re.M)
+
+
+def _excerpt(out: str, n: int = 12) -> str:
+    """The assertion lines (pytest's 'E   ...') of the first failure, else the last lines."""
+    lines = out.splitlines()
+    e = [ln for ln in lines if ln.startswith("E   ")]
+    return "\n".join(e[:n] if e else lines[-n:])
 
 
 def run_tests(dest: Path, cache: Path, tests, timeout: float) -> dict:
@@ -276,7 +283,8 @@ def run_tests(dest: Path, cache: Path, tests, timeout: float) -> dict:
     return {"returncode": r.returncode, "seconds": round(time.perf_counter() - t0, 1),
             "first_failure": m.group(2) if m else None,
             "message": (m.group(3) or "")[:300] if m else "",
-            "tail": out.strip().splitlines()[-1] if out.strip() else ""}
+            "tail": out.strip().splitlines()[-1] if out.strip() else "",
+            "excerpt": _excerpt(out)}
 
 
 def main(argv=None) -> int:
