@@ -344,7 +344,7 @@ def main(argv=None) -> int:
         if m.regenerate:
             regenerate(dest, cache)
         if source_hash(dest, cache) == base_hash:
-            shutil.copytree(base_cache, cache)          # kernels unchanged: reuse them
+            shutil.copytree(base_cache, cache, dirs_exist_ok=True)   # kernels unchanged: reuse
         res = run_tests(dest, cache, sel(m), args.timeout)
         killed = res["returncode"] not in (0, 5)      # 5: no tests collected -> survived
         row = {"name": m.name, "kind": m.kind, "description": m.description,
