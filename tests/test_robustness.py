@@ -86,6 +86,46 @@ def test_expected_problem_rules_on_known_cases():
     assert _expected_problem({**BASE, "Ixx": math.nan}) == "Ixx"
 
 
+# Boundary cases random floats rarely hit (found by mutmut: |alpha| < pi/3 instead of
+# pi/2, a singular inertia tensor accepted, messages lost), with the outcome decided by
+# hand from the documented rules (None: valid; else the field the error must name).
+BOUNDARY = [
+    ({"alpha": 1.2}, None), ({"alpha": -1.5}, None), ({"alpha": math.pi / 2}, "alpha"),
+    ({"alpha": -math.pi / 2}, "alpha"), ({"W": 0.0}, None), ({"W": -1e-12}, "W"),
+    ({"R1": 0.0}, None), ({"R1": 0.999}, None), ({"R1": 1.0}, "R1"), ({"R1": -1e-12}, "R1"),
+    ({"R2": 1e-9}, "R2"),
+    ({"Ixx": 0.0, "Iyy": 0.0, "Izz": 0.0, "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}, "inertia"),
+    ({"Ixx": 0.1, "Iyy": 0.1, "Izz": 0.0, "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}, "inertia"),
+    ({"Ixx": 0.1, "Iyy": 0.1, "Izz": 0.2, "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}, None),  # I3 = I1+I2
+    ({"Ixx": 0.1, "Iyy": 0.1, "Izz": 0.21, "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}, "inertia"),
+    ({"W": "abc"}, "W"), ({"Zcm": None}, "Zcm"),
+]
+
+
+@pytest.mark.parametrize("changes, expected", BOUNDARY, ids=[str(c) for c, _ in BOUNDARY])
+def test_boundary_parameters_are_accepted_iff_valid(changes, expected):
+    d = _nudged(changes)
+    if all(isinstance(v, float) for v in changes.values()):
+        assert _expected_problem(d) in (expected, "?")      # the predicate agrees
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            Parameters(**d)
+    except ParameterError as exc:
+        assert expected is not None, f"valid {changes} rejected: {exc}"
+        if expected == "inertia":
+            assert "inertia" in str(exc) or "principal moments" in str(exc)
+        else:
+            assert f"parameter {expected}:" in str(exc), str(exc)
+    else:
+        assert expected is None, f"invalid {changes} accepted ({expected})"
+
+
+def test_from_array_length_error_names_the_count():
+    with pytest.raises(ParameterError, match="expected 13 parameter values, got 12"):
+        Parameters.from_array(PRESET.params.as_array()[:12])
+
+
 @FAST
 @given(st.dictionaries(st.sampled_from(PARAM_NAMES), any_float, max_size=4))
 def test_random_parameters_are_accepted_iff_valid(changes):
