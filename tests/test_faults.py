@@ -180,8 +180,15 @@ _notnum = st.one_of(st.none(), st.booleans(), st.text(max_size=8),
                     st.lists(st.integers(), max_size=2))
 _any = st.one_of(_junk, st.booleans(), st.integers(-5, 50), st.floats(-10, 10))
 _ok_float = lambda lo, hi: st.floats(lo, hi)
+
+
+def _either(semantic, wrong_type):
+    """Half the draws from each: the semantic errors must not drown among type errors."""
+    return st.booleans().flatmap(lambda b: semantic if b else wrong_type)
+
+
 EDITS = {
-    ("solver", "rtol"): (_ok_float(1e-14, 1e-3), st.one_of(_notnum, st.floats(-10, 0))),
+    ("solver", "rtol"): (_ok_float(1e-14, 1e-3), _either(st.floats(-10, 0), _notnum)),
     ("solver", "bogus"): (None, _any),
     ("studies", "tiny", "seed", "preset"): (
         st.just("coleman2001"),
@@ -193,18 +200,18 @@ EDITS = {
         st.one_of(st.just({"bogus": 1.0}), st.just({"alpha": "x"}), st.just({"R1": 1.5}),
                   st.just({"W": -1.0}), st.integers(), st.text(max_size=4))),
     ("studies", "tiny", "grid", 0, "count"): (
-        st.integers(1, 5), st.one_of(st.integers(-5, 0), st.just(1.5), st.just("3"),
-                                     st.none(), st.booleans())),
+        st.integers(1, 5), _either(st.integers(-5, 0), st.one_of(
+            st.just(1.5), st.just("3"), st.none(), st.booleans()))),
     ("studies", "tiny", "grid", 0, "start"): (
-        _ok_float(-0.5, 0.07), st.one_of(_notnum, _ok_float(0.08, 10))),  # stop is 0.074
+        _ok_float(-0.5, 0.07), _either(_ok_float(0.08, 10), _notnum)),  # stop is 0.074
     ("studies", "tiny", "grid", 1, "param"): (
         st.sampled_from(["Xcm", "Ycm", "Zcm", "R1"]),
         st.one_of(st.sampled_from(["beta", "", "w"]), st.integers(), st.none())),
     ("studies", "tiny", "grid", 1, "stop"): (
-        _ok_float(0.43, 0.9), st.one_of(_notnum, _ok_float(-5, 0.2))),      # start is 0.24
+        _ok_float(0.43, 0.9), _either(_ok_float(-5, 0.2), _notnum)),      # start is 0.24
     ("studies", "tiny", "extra"): (None, _any),
     ("basins", "paper_tiny", "n_steps"): (
-        st.integers(1, 100), st.one_of(st.integers(-5, 0), st.just(2.5), _notnum)),
+        st.integers(1, 100), _either(st.integers(-5, 0), st.one_of(st.just(2.5), _notnum))),
     ("basins", "paper_tiny", "a", "coord"): (          # b perturbs dpsi
         st.sampled_from(["phi", "psi", "theta_st", "dphi", "dtheta_st", "dtheta_sw"]),
         st.one_of(st.sampled_from(["theta_sw", "dpsi", "bogus"]), st.integers(), st.none())),
@@ -236,6 +243,26 @@ def _apply(cfg, path, value):
     for k in path[:-1]:
         d = d.setdefault(k, {}) if isinstance(d, dict) else d[k]
     d[path[-1]] = value
+
+
+# The semantic checks, each once for certain (random draws may miss one).
+SEMANTIC = [
+    (("studies", "tiny", "grid", 0, "start"), 0.08, False),        # stop 0.074 < start
+    (("studies", "tiny", "grid", 0, "start"), 0.074 - 1e-9, True),
+    (("studies", "tiny", "grid", 1, "stop"), 0.2, False),          # stop < start 0.24
+    (("studies", "tiny", "grid", 1, "stop"), 0.24, False),         # stop = start, count 3
+    (("studies", "tiny", "grid", 0, "count"), 0, False),
+    (("basins", "paper_tiny", "n_steps"), 0, False),
+    (("basins", "paper_tiny", "a", "coord"), "dpsi", False),        # b perturbs dpsi too
+    (("basins", "paper_tiny", "a", "coord"), "theta_sw", False),    # solved, not perturbed
+    (("solver", "rtol"), 0.0, False),
+    (("reproduce",), ["tiny"], False),                              # has a grid
+]
+
+
+@pytest.mark.parametrize("path, value, valid", SEMANTIC, ids=[f"{p[-1]}={v}" for p, v, _ in SEMANTIC])
+def test_semantic_config_checks(path, value, valid):
+    test_random_config_edits_are_accepted_iff_valid.hypothesis.inner_test([(path, value, valid)])
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
