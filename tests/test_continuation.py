@@ -129,3 +129,69 @@ def test_branch_jump_is_refused():
     assert res.status == "not_reached", res.reason
     assert all(x[0] == pytest.approx(-1.0) for _, x, _ in res.path)
     assert res.s_reached < 0.5
+
+
+# --- every exit of continue_gait (mutmut found each one unchecked) -----------------
+
+def _monotone():
+    x0 = np.zeros(8)
+    x0[0] = brentq(lambda x: x ** 3 - x + 10, -10, -0.58)
+    return toy(-10, -1), x0
+
+
+def test_relative_change_and_default_step_size():
+    from passivewalk.solvers.continuation import _relative_change
+    P0 = get_preset("coleman2001").params
+    a, b = P0.replace(alpha=0.01), P0.replace(alpha=0.09)
+    assert _relative_change(a, b) == pytest.approx(0.08 / 0.05)   # scale max(|0.01|, 0.05)
+    assert _relative_change(b, a) == pytest.approx(0.08 / 0.09)
+    model, x0 = _monotone()
+    res = continue_gait(model, a, x0, b)                          # max_rel_step 0.02
+    s = [p[0] for p in res.path]
+    assert res.status == "ok" and s[0] == 0.0 and s[-1] == 1.0
+    assert np.all(np.diff(s) > 0)
+    # no step larger than 0.02 relative: ds <= 0.02 / 1.6 = 0.0125
+    assert max(np.diff(s)) <= 0.0125 + 1e-12 and res.steps == len(s) - 1 >= 80
+    assert res.params == b and res.fixed_point.success
+
+
+def test_target_equals_start():
+    model, x0 = _monotone()
+    P0 = get_preset("coleman2001").params.replace(alpha=0.01)
+    res = continue_gait(model, P0, x0, P0)
+    assert (res.status, res.reason, res.s_reached, res.steps) == ("ok", "target equals start",
+                                                                  1.0, 0)
+    assert res.params == P0 and res.fixed_point.success
+    assert len(res.path) == 1 and res.path[0][0] == 0.0
+    np.testing.assert_array_equal(res.path[0][1], res.fixed_point.state)
+
+
+def test_no_gait_at_the_start():
+    class NoFixedPoint:                        # P(x) = x + 1: J - I singular, no fixed point
+        def __init__(self, params):
+            pass
+
+        def step(self, x, *, ground_tol=None):
+            return _Res(np.asarray(x, float) + 1)
+
+        def step_jacobian(self, x, *, ground_tol=None):
+            return _Res(np.asarray(x, float) + 1, np.eye(8))
+    P0 = get_preset("coleman2001").params
+    a = P0.replace(alpha=0.01)
+    res = continue_gait(NoFixedPoint, a, np.zeros(8), P0.replace(alpha=0.09))
+    assert (res.status, res.s_reached, res.steps) == ("not_reached", 0.0, 0)
+    assert res.reason.startswith("no gait at the starting parameters: ")
+    assert res.params == a and res.fixed_point is not None and not res.fixed_point.success
+
+
+def test_step_limit_ends_the_path():
+    from passivewalk.solvers.continuation import path_parameters
+    model, x0 = _monotone()
+    P0 = get_preset("coleman2001").params
+    res = continue_gait(model, P0.replace(alpha=0.01), x0, P0.replace(alpha=0.09), max_steps=5)
+    assert res.status == "not_reached"
+    assert res.reason == f"continuation step limit 5 reached at s={res.s_reached:.4g}"
+    assert res.steps == 5 and 0 < res.s_reached < 1 and len(res.path) == 6
+    assert res.params == path_parameters(P0.replace(alpha=0.01), P0.replace(alpha=0.09),
+                                         res.s_reached)
+    assert res.fixed_point.state[0] == pytest.approx(res.path[-1][1][0])
