@@ -298,6 +298,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, help="write the JSON report here")
     ap.add_argument("--workdir", type=Path, default=Path(tempfile.gettempdir()) / "pw-mutants")
     ap.add_argument("--timeout", type=float, default=900.0, help="per pytest run, seconds")
+    ap.add_argument("--skip-baseline", action="store_true",
+                    help="do not rerun the unmutated tests (only when the same selection "
+                         "passed in a previous run: a mutant counts as killed only then)")
     args = ap.parse_args(argv)
 
     mutants = [m for m in MUTANTS if (args.only is None or m.name in args.only)
@@ -330,7 +333,11 @@ def main(argv=None) -> int:
     all_tests = sorted({t for m in mutants for t in sel(m)})
     base_hash = source_hash(dest, base_cache)
     print(f"baseline: {len(all_tests)} test selections ...", flush=True)
-    base = run_tests(dest, base_cache, all_tests, args.timeout)
+    if args.skip_baseline:
+        base = {"returncode": 0, "seconds": 0.0, "first_failure": None, "skipped": True,
+                "message": "skipped (--skip-baseline)", "tail": "skipped"}
+    else:
+        base = run_tests(dest, base_cache, all_tests, args.timeout)
     print(f"baseline: rc={base['returncode']} {base['seconds']} s  {base['tail']}", flush=True)
     if base["returncode"] != 0:
         print(f"baseline fails: {base['first_failure']} {base['message']}", file=sys.stderr)
