@@ -195,3 +195,47 @@ def test_step_limit_ends_the_path():
     assert res.params == path_parameters(P0.replace(alpha=0.01), P0.replace(alpha=0.09),
                                          res.s_reached)
     assert res.fixed_point.state[0] == pytest.approx(res.path[-1][1][0])
+
+
+def _check_end_fields(res, p0, p1):
+    """What every not_reached end must carry: the last gait, its parameters and the path."""
+    from passivewalk.solvers.continuation import path_parameters
+    assert res.fixed_point is not None and res.fixed_point.success
+    assert res.params == path_parameters(p0, p1, res.s_reached)
+    assert res.steps == len(res.path) - 1 and res.path[-1][0] == res.s_reached
+    np.testing.assert_array_equal(res.fixed_point.state, res.path[-1][1])
+
+
+def test_fold_end_carries_the_last_gait_and_the_failure():
+    P0 = get_preset("coleman2001").params
+    p0, p1 = P0.replace(alpha=0.01), P0.replace(alpha=0.09)
+    x0 = np.zeros(8)
+    x0[0] = brentq(lambda x: x ** 3 - x + 1, -10, -0.58)
+    res = continue_gait(toy(-1, 1), p0, x0, p1)
+    assert res.status == "not_reached"
+    _check_end_fields(res, p0, p1)
+    if res.reason.startswith("continuation stopped"):
+        assert f"alpha={res.params.alpha:.6g}" in res.reason
+        failure = res.reason.split("last failure: ", 1)[1]
+        assert failure and failure != "None"
+    else:
+        assert "crossed +1" in res.reason
+
+
+def test_crossing_end_fields_and_reached_reason():
+    def P(x, c):
+        y = 0.5 * x.copy()
+        y[0] = x[0] + (x[0] - c) * 0.4 * (c - 0.5)
+        return y
+
+    def dP(x, c):
+        J = 0.5 * np.eye(8)
+        J[0, 0] = 1 + 0.4 * (c - 0.5)
+        return J
+    P0 = get_preset("coleman2001").params
+    p0, p1 = P0.replace(alpha=0.01), P0.replace(alpha=0.09)
+    res = continue_gait(_toy_map(P, dP), p0, np.zeros(8), p1, max_rel_step=0.1)
+    _check_end_fields(res, p0, p1)
+    model, x0 = _monotone()
+    ok = continue_gait(model, p0, x0, p1)
+    assert ok.reason == f"reached in {ok.steps} steps" and len(ok.path) == ok.steps + 1
