@@ -259,7 +259,7 @@ def regenerate(dest: Path, cache: Path) -> None:
         raise RuntimeError(f"regeneration failed: {r.stderr[-2000:]}")
 
 
-_FAIL_RE = re.compile(r"^(FAILED|ERROR) (.+?)(?: - (.*))?$", re.M)
+_FAIL_RE = re.compile(r"^(FAILED|ERROR) (\S*tests/.+?)(?: - (.*))?$", re.M)
 
 
 def _excerpt(out: str, n: int = 12) -> str:
