@@ -170,8 +170,8 @@ MUTANTS: list[Mutant] = [
     Mutant("visible_temp_file", "the atomic writer's temporary file is not hidden",
            (("dataset.py", 'return path.with_name(f".{path.name}.{os.getpid()}.tmp")',
              'return path.with_name(f"{path.name}.{os.getpid()}.tmp")', 1),),
-           ("tests/test_workflow.py::test_interrupted_run_leaves_no_partial_parquet",),
-           kind="dataset", slow=True,
+           ("tests/test_faults.py::test_writer_writes_a_hidden_temporary_beside_the_target",),
+           kind="dataset",
            old_tests=("tests/test_workflow.py::test_interrupted_run_leaves_no_partial_parquet",)),
 ]
 assert all(n > 0 and a != b for m in MUTANTS for _, a, b, n in m.patches)

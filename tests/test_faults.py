@@ -347,3 +347,24 @@ def test_config_is_read_safely(tmp_path):
                         "--config", f"configfile={TEST_CONFIG}"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
+
+
+def test_writer_writes_a_hidden_temporary_beside_the_target(tmp_path, monkeypatch):
+    """While a Parquet file is being written, the bytes go to a hidden temporary in the
+    same directory (so a kill mid-write leaves nothing a reader or the workflow would
+    take for a result); the tests that kill the workflow cannot time the kill to land
+    inside a write, this one looks during the write."""
+    target = tmp_path / "out" / "part-0.parquet"
+    seen = []
+    real = D.pq.write_table
+
+    def spy(tbl, fh, **kw):
+        seen.append(Path(fh.name if hasattr(fh, "name") else fh))
+        return real(tbl, fh, **kw)
+    monkeypatch.setattr(D.pq, "write_table", spy)
+    D.write_table_atomic(pa.table({"x": [1, 2]}), target)
+    assert len(seen) == 1
+    tmp = seen[0]
+    assert tmp.parent == target.parent and tmp.name.startswith(".") and tmp != target
+    assert tmp.name.endswith(".tmp") and not tmp.exists()
+    assert pq.read_table(target).num_rows == 2
