@@ -36,6 +36,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from ci_expected import mismatches
 from passivewalk.study import dataset as D
 from passivewalk.study.plan import load_plan
 
@@ -162,27 +163,8 @@ def test_ci_study_on_slurm_matches_expected(slurm_run):
     d, out = slurm_run
     cfg = _ci_config()
     plan = load_plan(cfg)
-    studies = plan.studies
-    # Same comparisons as the local CI study (tests/test_workflow.py).
-    for name in studies:
-        actual = D.read_table(d / "results" / "studies" / f"{name}.parquet")
-        expected = D.read_csv(EXPECTED / f"{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9) == []
-    for name in plan.basins:
-        actual = D.read_table(d / "results" / "basins" / f"{name}.parquet")
-        expected = D.read_csv(EXPECTED / f"basin_{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9, keys=("i_a", "i_b")) == []
-    for name in plan.rays:
-        actual = D.read_table(d / "results" / "basins" / "rays" / f"{name}.parquet")
-        expected = D.read_csv(EXPECTED / f"rays_{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9, keys=("ray",)) == []
-    actual = D.read_table(d / "results" / "basins" / "summary.parquet")
-    expected = D.read_csv(EXPECTED / "basin_summary.csv")
-    assert D.compare_tables(actual, expected, tol=1e-9, keys=("kind", "name")) == []
-    for name in plan.gaits:
-        actual = D.read_table(d / "results" / "gaits" / f"{name}_decay.parquet")
-        expected = D.read_csv(EXPECTED / f"decay_{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9, keys=("label", "step")) == []
+    # Same comparison as the local CI study (tests/ci_expected.py).
+    assert mismatches(d, plan) == []
     assert (d / "results" / "report.html").is_file()
 
 

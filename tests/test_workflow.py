@@ -35,6 +35,7 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
+from ci_expected import mismatches
 from passivewalk.study import dataset as D
 from passivewalk.study import paths as P
 from passivewalk.study import config as SC
@@ -177,14 +178,10 @@ def test_outputs_exist(run_a):
 
 
 def test_matches_expected_results(run_a):
-    for name in _studies():
-        actual = D.read_table(run_a / P.STUDY.format(study=name))
-        expected = D.read_csv(EXPECTED / f"{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9) == []
-    for name in _basins():
-        actual = D.read_table(run_a / P.BASIN.format(basin=name))
-        expected = D.read_csv(EXPECTED / f"basin_{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9, keys=("i_a", "i_b")) == []
+    """Studies, basin slices, rays, their summary and the decay tables against
+    .test/expected with per-column tolerances (tests/ci_expected.py)."""
+    plan = SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text()))
+    assert mismatches(run_a, plan) == []
 
 
 def test_basin_slice(run_a):
@@ -201,21 +198,6 @@ def test_basin_slice(run_a):
         assert md["settings"]["n_steps"] == spec.n_steps
         png = run_a / P.figure(name, "basin")
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-def test_rays_summary_and_decay_match_expected(run_a):
-    res = run_a / "results"
-    for name in _rays():
-        actual = D.read_table(res / "basins" / "rays" / f"{name}.parquet")
-        expected = D.read_csv(EXPECTED / f"rays_{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9, keys=("ray",)) == []
-    actual = D.read_table(res / "basins" / "summary.parquet")
-    expected = D.read_csv(EXPECTED / "basin_summary.csv")
-    assert D.compare_tables(actual, expected, tol=1e-9, keys=("kind", "name")) == []
-    for name in _gaits():
-        actual = D.read_table(res / "gaits" / f"{name}_decay.parquet")
-        expected = D.read_csv(EXPECTED / f"decay_{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9, keys=("label", "step")) == []
 
 
 def test_ray_batches_and_summary(run_a):
@@ -410,7 +392,13 @@ def test_interrupted_run_leaves_no_partial_parquet(run_b):
     # ... and the killed column has no file at all (only, possibly, a hidden temp file).
     killed = d / "results" / "dataset" / "study=tiny" / state["killed_in"] / "part-0.parquet"
     assert killed not in state["parts"]
-    assert not any(f.endswith(".parquet") and "/." in "/" + f for f in state["files"])
+    # Temp files are only the atomic writer's hidden ones (.<name>.<pid>.tmp,
+    # dataset._tmp_name), and the killed column holds nothing else: no visible partial.
+    tmp = re.compile(r"(^|/)\.[^/]+(\.\d+)?\.tmp$")
+    assert not [f for f in state["files"] if f.endswith(".tmp") and not tmp.search(f)]
+    killed_dir = f"results/dataset/study=tiny/{state['killed_in']}/"
+    assert all(tmp.search(f) for f in state["files"] if f.startswith(killed_dir)), \
+        [f for f in state["files"] if f.startswith(killed_dir)]
 
 
 def test_rerun_completes_only_what_is_missing(run_b):

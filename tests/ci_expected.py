@@ -1,0 +1,38 @@
+"""The CI study's results against .test/expected, one comparison for every route that
+runs it (local Snakemake, job order, SLURM): per-column tolerances of
+:mod:`passivewalk.study.golden`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from passivewalk.study import golden as G
+from passivewalk.study import paths as P
+from passivewalk.study.dataset import read_csv, read_table
+
+EXPECTED = Path(__file__).resolve().parents[1] / ".test" / "expected"
+
+
+def expected_pairs(plan, studies=None):
+    """(result path relative to the run directory, expected CSV, row keys) of a plan."""
+    out = [(P.STUDY.format(study=s), EXPECTED / f"{s}.csv", ("study", "col", "row"))
+           for s in (plan.studies if studies is None else studies)]
+    if studies is not None:
+        return out
+    out += [(P.BASIN.format(basin=b), EXPECTED / f"basin_{b}.csv", ("i_a", "i_b"))
+            for b in plan.basins]
+    out += [(P.RAYS.format(rays=r), EXPECTED / f"rays_{r}.csv", ("ray",)) for r in plan.rays]
+    if plan.basins or plan.rays:
+        out.append((P.BASIN_SUMMARY, EXPECTED / "basin_summary.csv", ("kind", "name")))
+    out += [(P.DECAY.format(study=g), EXPECTED / f"decay_{g}.csv", ("label", "step"))
+            for g in plan.gaits]
+    return out
+
+
+def mismatches(run_dir: Path, plan, studies=None) -> list[str]:
+    """Every difference between a run's results and the expected rows ([] if none)."""
+    problems = []
+    for rel, csv, keys in expected_pairs(plan, studies):
+        problems += [f"{rel}: {m}" for m in
+                     G.compare_golden(read_table(Path(run_dir) / rel), read_csv(csv), keys=keys)]
+    return problems
