@@ -24,7 +24,11 @@ SKIPPED = {
     "python -m pip install -e . && snakemake --cores 2": "installs and runs the main study (hours)",
     'python -m pip install -e ".[test]" && python -m pytest': "installs and runs this suite",
     "pip install snakemake-executor-plugin-slurm": "installs a package",
-    "snakemake --workflow-profile workflow/profiles/slurm": "needs a SLURM cluster",
+    "export PASSIVEWALK_CACHE_DIR=/shared/scratch/$USER/passivewalk-cache":
+        "sets a variable in a cluster user's shell (no output)",
+    "snakemake --workflow-profile workflow/profiles/slurm --default-resources slurm_partition=compute "
+    "slurm_account=my_project runtime=10 mem_mb=1000":
+        "needs a real SLURM cluster (tests/test_slurm.py runs the profile on a local one)",
     "passivewalk bench": "a benchmark (minutes; measured by benchmarks/, not by tests)",
 }
 
@@ -33,6 +37,7 @@ def readme_commands() -> list[str]:
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     out = []
     for block in re.findall(r"^```bash\n(.*?)^```", text, flags=re.M | re.S):
+        block = re.sub(r"\s*\\\n\s*", " ", block)    # a command continued with a backslash
         for line in block.splitlines():
             line = re.sub(r"\s+#.*$", "", line).strip()
             if line and not line.startswith("#"):
