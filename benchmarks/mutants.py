@@ -138,18 +138,17 @@ MUTANTS: list[Mutant] = [
            ("tests/test_robustness.py",), kind="validation",
            old_tests=("tests/test_robustness.py::test_random_parameters_validate_or_name_the_field",)),
     Mutant("grid_stop_before_start_accepted", "a study grid with stop < start is accepted",
-           (("study.py", "        if stop < start:\n            raise StudyConfigError(f\"{aw} ({param}):",
+           (("study/config.py", "        if stop < start:\n            raise StudyConfigError(f\"{aw} ({param}):",
              "        if False:\n            raise StudyConfigError(f\"{aw} ({param}):", 1),),
            ("tests/test_faults.py::test_semantic_config_checks",
             "tests/test_faults.py::test_random_config_edits_are_accepted_iff_valid"),
            kind="validation",
            old_tests=("tests/test_faults.py::test_random_config_edits_fail_naming_the_key",)),
     Mutant("aggregate_order_by_mtime", "aggregate rows in part-file modification order, not (col, row)",
-           (("study.py", "    for p in parts:\n        table = read_table(p)\n        md = read_metadata(table)\n"
-             "        if md.get(\"config_hash\")",
-             "    for p in sorted(parts, key=__import__('os').path.getmtime):\n        table = read_table(p)\n"
-             "        md = read_metadata(table)\n        if md.get(\"config_hash\")", 1),
-            ("study.py", "    recs.sort(key=lambda r: (r[\"col\"], r[\"row\"]))\n    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"
+           (("jobs/grid.py", "    for p in parts:\n        table = checked_table(",
+             "    for p in sorted(parts, key=__import__('os').path.getmtime):\n"
+             "        table = checked_table(", 1),
+            ("study/fanout.py", "    recs.sort(key=lambda r: (r[\"col\"], r[\"row\"]))\n    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"
              "    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]\n    if keys != want:",
              "    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"
              "    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]\n    if sorted(keys) != want:", 1)),
@@ -157,7 +156,7 @@ MUTANTS: list[Mutant] = [
            kind="dataset",
            old_tests=("tests/test_faults.py::test_corrupt_part_names_the_file_and_overwrites_nothing",)),
     Mutant("gait_scales_full_range", "gait scales are the full range, not half of it",
-           (("analyses/basin.py", "    s = 0.5 * (X.max(axis=0) - X.min(axis=0))",
+           (("analyses/section.py", "    s = 0.5 * (X.max(axis=0) - X.min(axis=0))",
              "    s = (X.max(axis=0) - X.min(axis=0))", 1),),
            ("tests/test_basin.py::test_default_conv_tol_and_scales",), kind="analysis",
            old_tests=("tests/test_basin.py::test_default_conv_tol_and_scales",)),
@@ -168,7 +167,7 @@ MUTANTS: list[Mutant] = [
             "tests/test_figures.py::test_eigenvalue_figure"), kind="figure",
            old_tests=("tests/test_figures.py::test_eigenvalue_figure",)),
     Mutant("visible_temp_file", "the atomic writer's temporary file is not hidden",
-           (("dataset.py", 'return path.with_name(f".{path.name}.{os.getpid()}.tmp")',
+           (("_files.py", 'return path.with_name(f".{path.name}.{os.getpid()}.tmp")',
              'return path.with_name(f"{path.name}.{os.getpid()}.tmp")', 1),),
            ("tests/test_faults.py::test_writer_writes_a_hidden_temporary_beside_the_target",),
            kind="dataset",

@@ -42,8 +42,8 @@ def test_reproduce_json_rows_match_the_gait(capsys, gait, preset):
     rows = _json(capsys)
     by = {r["quantity"]: r for r in rows}
     assert len(rows) == 10 and all(r["ok"] for r in rows)
-    assert by["max|lambda|"]["ours"] == pytest.approx(gait.max_abs_eigenvalue, abs=1e-12)
-    assert by["max|lambda|"]["paper"] == preset.max_abs_eigenvalue
+    assert by["max_abs_eigenvalue"]["ours"] == pytest.approx(gait.max_abs_eigenvalue, abs=1e-12)
+    assert by["max_abs_eigenvalue"]["paper"] == preset.max_abs_eigenvalue
     assert by["period"]["ours"] == pytest.approx(gait.period, abs=1e-12)
     for r in rows:
         assert r["difference"] == pytest.approx(r["ours"] - r["paper"], abs=1e-15)
