@@ -30,6 +30,7 @@ import time
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
@@ -541,3 +542,111 @@ def test_bad_configs_fail_before_any_job(tmp_path_factory):
         assert BAD_CONFIGS[label][1] in out, (label, out[-2000:])
         assert not (d / "results").exists(), label
         assert not (d / "logs").exists(), label
+
+
+# --- the numbers in the report's captions ---------------------------------------------
+# Each <figcaption> is read as plain text; the numbers it states are read back out with
+# a regular expression and compared with values recomputed here directly from the
+# Parquet files it names (pandas on the raw rows, not the report's code).
+
+class _Captions(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.captions, self._buf = [], None
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "figcaption":
+            self._buf = []
+
+    def handle_endtag(self, tag):
+        if tag == "figcaption" and self._buf is not None:
+            self.captions.append(re.sub(r"\s+", " ", "".join(self._buf)).strip())
+            self._buf = None
+
+    def handle_data(self, data):
+        if self._buf is not None:
+            self._buf.append(data)
+
+
+@pytest.fixture(scope="module")
+def captions(run_a):
+    p = _Captions()
+    p.feed((run_a / P.REPORT).read_text(encoding="utf-8"))
+    assert p.captions
+    return p.captions
+
+
+def _one(captions, start):
+    hits = [c for c in captions if c.startswith(start)]
+    assert hits, f"no caption starting {start!r}"
+    return hits
+
+
+def _grab(pattern, text):
+    m = re.search(pattern, text)
+    assert m, f"{pattern!r} not in caption: {text[:300]}"
+    return m.groups()
+
+
+def test_stability_map_counts_and_best_gait(run_a, captions):
+    for cap in _one(captions, "Stability map of study"):
+        name = _grab(r"^Stability map of study (\S+?)[ :(]", cap)[0]
+        df = pd.read_parquet(run_a / P.STUDY.format(study=name))
+        n, n_ok, n_stable = map(int, _grab(
+            r"Of (\d+) grid points, (\d+) have a gait and (\d+) are stable", cap))
+        ok = df["status"] == "ok"
+        assert (n, n_ok, n_stable) == (len(df), int(ok.sum()),
+                                       int((ok & (df["max_abs_eigenvalue"] < 1)
+                                            & (df["min_clearance"] > 0)
+                                            & (df["min_normal_force"] > 0)).sum()))
+        if n_stable:
+            rho = float(_grab(r"The most stable gait: max\|λ\| = ([0-9.]+)", cap)[0])
+            best = df.loc[df["stable"], "max_abs_eigenvalue"].min()
+            assert rho == pytest.approx(best, abs=5e-5)
+
+
+def test_seed_gait_numbers(run_a, captions):
+    for cap in _one(captions, "The paper's Fig. 2 for the gait of study"):
+        name = _grab(r"of study (\S+?):", cap)[0]
+        rec = pd.read_parquet(run_a / P.SEED.format(study=name)).iloc[0]
+        clear = float(_grab(r"([0-9.]+) l over a step", cap)[0])
+        tau = float(_grab(r"τ\* = ([0-9.]+)", cap)[0])
+        force = float(_grab(r"least normal force on the stance foot ([0-9.]+) m g", cap)[0])
+        assert clear == pytest.approx(rec["min_clearance"], abs=5e-5)
+        assert tau == pytest.approx(rec["period"], abs=5e-6)
+        assert force == pytest.approx(rec["min_normal_force"], abs=5e-5)
+    for cap in _one(captions, "Eigenvalues of the step map's Jacobian"):
+        name = _grab(r"at the gait of study (\S+?) ", cap)[0]
+        rec = pd.read_parquet(run_a / P.SEED.format(study=name)).iloc[0]
+        rho = float(_grab(r"max\|λ\| = ([0-9.]+)", cap)[0])
+        ev = np.array([complex(rec[f"eig_re_{k}"], rec[f"eig_im_{k}"]) for k in range(8)])
+        assert rho == pytest.approx(np.abs(ev).max(), abs=5e-8)
+        assert rho == pytest.approx(rec["max_abs_eigenvalue"], abs=5e-8)
+
+
+def test_basin_slice_outcomes(run_a, captions):
+    for cap in _one(captions, "Basin slice "):
+        name = _grab(r"^Basin slice (\S+) of", cap)[0]
+        df = pd.read_parquet(run_a / P.BASIN.format(basin=name))
+        pct, n_conv, n = _grab(r"\): ([0-9.]+) % \((\d+) of (\d+) cells", cap)
+        counts = df["outcome"].value_counts()
+        assert int(n) == len(df) and int(n_conv) == counts.get("converged", 0)
+        assert float(pct) == pytest.approx(100 * counts.get("converged", 0) / len(df), abs=0.05)
+        fell, walking, invalid = map(int, _grab(
+            r"fell (\d+).*?still walking (\d+); invalid (\d+)", cap))
+        assert (fell, walking, invalid) == (counts.get("fell", 0), counts.get("walking", 0),
+                                            counts.get("invalid", 0))
+
+
+def test_ray_radius_statistics(run_a, captions):
+    for cap in _one(captions, "Basin radii of the gait of study"):
+        name = _grab(r"\(set (\S+?):", cap)[0]
+        df = pd.read_parquet(run_a / P.RAYS.format(rays=name))
+        r = df["radius"].to_numpy(float)
+        med, mean, mn = map(float, _grab(r"Median ([0-9.]+), mean ([0-9.]+), min ([0-9.]+)",
+                                         cap))
+        k = int(_grab(r"along (\d+) random rays", cap)[0])
+        assert k == len(df)
+        assert med == pytest.approx(np.median(r), abs=5e-4)
+        assert mean == pytest.approx(np.mean(r), abs=5e-4)
+        assert mn == pytest.approx(np.min(r), abs=5e-4)

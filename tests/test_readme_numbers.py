@@ -1,0 +1,90 @@
+"""The README's quoted physical numbers are what the commands it names print.
+
+Each claim is recomputed here from the documented command (run in-process through
+the CLI or its front door) and compared at the digits the README prints: the
+reproduction table (verbatim but for the residual, rounding noise), the eigenvalue
+moduli of the paper's gait, the friction it needs, and the foot-shape table.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from passivewalk.cli.main import main
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text(encoding="utf-8")
+
+
+def _run(capsys, *argv) -> str:
+    capsys.readouterr()
+    assert main(list(argv)) == 0
+    return capsys.readouterr().out
+
+
+def _section(title: str) -> str:
+    i = README.index(title)
+    j = README.find("\n## ", i + len(title))
+    return README[i:j if j > 0 else None]
+
+
+def test_reproduction_table_is_what_reproduce_prints(capsys):
+    block = re.search(r"`passivewalk reproduce`.*?\n```\n(.*?)```", README, flags=re.S).group(1)
+    out = _run(capsys, "reproduce")
+    norm = lambda s: [re.sub(r"residual [0-9.e+-]+", "residual R", ln.rstrip())
+                      for ln in s.strip().splitlines()]
+    assert norm(block) == norm(out)
+    res = float(re.search(r"residual ([0-9.e+-]+)", out).group(1))
+    assert res <= 1e-12
+
+
+@pytest.fixture(scope="module")
+def paper_json():
+    import io
+    from contextlib import redirect_stdout
+    buf = io.StringIO()
+    with redirect_stdout(buf):
+        assert main(["fixed-point", "--json"]) == 0
+    return json.loads(buf.getvalue())
+
+
+def test_eigenvalue_moduli(paper_json):
+    text = _section("## The result it reproduces")
+    m = re.search(r"two complex pairs of modulus ([0-9.]+) and\s+([0-9.]+), a pair of modulus "
+                  r"([0-9.]+), a real ([−-][0-9.]+)", text)
+    assert m, "eigenvalue sentence not found"
+    ev = np.array([complex(*z) for z in paper_json["eigenvalues"]])
+    pairs = sorted({round(abs(z), 7) for z in ev if abs(z.imag) > 1e-12}, reverse=True)
+    real = [z.real for z in ev if abs(z.imag) <= 1e-12 and abs(z) > 1e-9]
+    assert [float(m.group(i)) for i in (1, 2, 3)] == pairs
+    assert float(m.group(4).replace("−", "-")) == round(real[0], 7)
+
+
+def test_friction_required_of_the_paper_gait(paper_json):
+    m = re.search(r"friction_required = ([0-9.]+)\*\* during stance \(at\s+τ = ([0-9.]+)\) "
+                  r"and ([0-9.]+) at the heelstrike", README)
+    assert m, "friction sentence not found"
+    assert float(m.group(1)) == round(paper_json["friction_required"], 7)
+    assert float(m.group(3)) == round(paper_json["impulse_friction_required"], 7)
+
+
+FEET = {"disc R1 = 0.1236 (paper)": [], "torus R1 = 0.1236, R2 = 0.02": ["--set", "R2=0.02"],
+        "torus R1 = R2 = 0.06": ["--set", "R1=0.06", "--set", "R2=0.06"]}
+
+
+@pytest.mark.parametrize("label", FEET)
+def test_foot_shape_table(capsys, label):
+    row = re.search(r"^\| " + re.escape(label) + r" \|(.*)\|$", README, flags=re.M)
+    assert row, label
+    period, rho, clear, mu, stable = [c.strip() for c in row.group(1).split("|")]
+    d = json.loads(_run(capsys, "fixed-point", *FEET[label], "--json"))
+    assert float(period) == round(d["period"], 7)
+    assert float(rho) == round(d["max_abs_eigenvalue"], 7)
+    assert float(clear) == round(d["min_clearance"], 7)
+    assert float(mu) == round(d["friction_required"], 5)
+    assert stable == ("yes" if d["stable"] else "no")
