@@ -145,25 +145,27 @@ def test_open_dataset_partition_types(tmp_path):
         [(i, j) for i in range(2) for j in range(3)]
 
 
-def test_compare_tables_tolerance_and_csv_roundtrip(tmp_path):
+def test_golden_comparison_and_csv_roundtrip(tmp_path):
+    from passivewalk.study.golden import Tolerance, compare_golden
+    exact = {"*": Tolerance()}
     recs = [_record(0, j, reason=f"row, {j}", period=1.0 + j / 3) for j in range(3)]
     recs[1].update(status="not_reached", stable=False, period=None)
     t = D.records_to_table(recs, None)
     csv = D.to_csv(t, tmp_path / "e.csv")
     assert "seconds" not in csv.read_text().splitlines()[0]
     back = D.read_csv(csv)
-    assert D.compare_tables(t, back, tol=0.0) == []          # floats round-trip exactly
+    assert compare_golden(t, back, tolerances=exact) == []          # floats round-trip exactly
     shuffled = t.take([2, 0, 1])
-    assert D.compare_tables(shuffled, back) == []             # rows matched by keys
+    assert compare_golden(shuffled, back) == []             # rows matched by keys
     near = D.records_to_table([dict(r, period=(r["period"] + 1e-12) if r["period"] else None)
                                for r in recs], None)
-    assert D.compare_tables(near, back) == []
+    assert compare_golden(near, back) == []
     far = D.records_to_table([dict(r, period=(r["period"] + 1e-6) if r["period"] else None)
                               for r in recs], None)
-    diffs = D.compare_tables(far, back)
+    diffs = compare_golden(far, back)
     assert len(diffs) == 1 and "period" in diffs[0]
     other = D.records_to_table([dict(recs[0], status="fell"), *recs[1:]], None)
-    assert any("status" in d for d in D.compare_tables(other, back))
+    assert any("status" in d for d in compare_golden(other, back))
     slower = D.records_to_table([dict(r, seconds=99.0) for r in recs], None)
     assert D.tables_equal(slower, t)
     assert not D.tables_equal(far, t)

@@ -52,7 +52,7 @@ __all__ = [
     "PARTITION_COLUMNS", "DETERMINISTIC_EXCLUDE", "column_names", "arrow_schema",
     "records_to_table", "table_from_frame", "write_table_atomic", "read_table", "read_metadata",
     "open_dataset", "part_path", "git_info", "canonical_json", "config_hash", "DatasetError",
-    "tables_equal", "compare_tables", "to_csv", "read_csv",
+    "tables_equal", "to_csv", "read_csv",
 ]
 
 #: Version of the file layout and columns; bump when they change.
@@ -293,52 +293,6 @@ def _frame(table):
     if isinstance(table, pd.DataFrame):
         return table
     raise TypeError(f"expected a pyarrow Table or pandas DataFrame, got {type(table)}")
-
-
-def compare_tables(actual, expected, *, tol: float = 1e-9,
-                   keys: Sequence[str] = ("study", "col", "row"),
-                   exclude: Iterable[str] = DETERMINISTIC_EXCLUDE) -> list[str]:
-    """Logical comparison of two gait tables; returns a list of differences ([] if equal).
-
-    Rows are matched after sorting by ``keys``; float columns agree when
-    |a - b| <= tol * max(1, |a|, |b|) or both are missing; other columns must
-    be equal (a null equals an empty string: CSV cannot tell them apart).
-    Columns in ``exclude`` (wall-clock time) are ignored.
-    """
-    a, e = _frame(actual), _frame(expected)
-    exclude = set(exclude)
-    problems: list[str] = []
-    ca, ce = [c for c in a.columns if c not in exclude], [c for c in e.columns if c not in exclude]
-    if set(ca) != set(ce):
-        problems.append(f"columns differ: only in actual {sorted(set(ca) - set(ce))}, "
-                        f"only in expected {sorted(set(ce) - set(ca))}")
-        return problems
-    if len(a) != len(e):
-        problems.append(f"row counts differ: {len(a)} vs {len(e)}")
-        return problems
-    ks = [k for k in keys if k in ca]
-    a = a.sort_values(ks, kind="mergesort").reset_index(drop=True) if ks else a
-    e = e.sort_values(ks, kind="mergesort").reset_index(drop=True) if ks else e
-    for c in ce:
-        x, y = a[c], e[c]
-        if pd.api.types.is_float_dtype(x) or pd.api.types.is_float_dtype(y):
-            xv = pd.to_numeric(x, errors="coerce").to_numpy(dtype=float, na_value=np.nan)
-            yv = pd.to_numeric(y, errors="coerce").to_numpy(dtype=float, na_value=np.nan)
-            nx, ny = np.isnan(xv), np.isnan(yv)
-            scale = np.maximum(1.0, np.maximum(np.abs(np.nan_to_num(xv)),
-                                               np.abs(np.nan_to_num(yv))))
-            bad = (nx != ny) | (~nx & ~ny & (np.abs(np.nan_to_num(xv) - np.nan_to_num(yv))
-                                             > tol * scale))
-        else:
-            xs = x.astype(object).where(x.notna(), None).tolist()
-            ys = y.astype(object).where(y.notna(), None).tolist()
-            bad = np.array([_norm(p) != _norm(q) for p, q in zip(xs, ys)], dtype=bool)
-        if bad.any():
-            k = int(np.flatnonzero(bad)[0])
-            where = ", ".join(f"{kk}={a.loc[k, kk]}" for kk in ks)
-            problems.append(f"column {c!r}: {int(bad.sum())} row(s) differ, first at "
-                            f"[{where}]: {a.loc[k, c]!r} vs {e.loc[k, c]!r}")
-    return problems
 
 
 def _norm(v):
