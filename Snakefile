@@ -33,6 +33,7 @@ include: "workflow/rules/study.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/basin.smk"
 include: "workflow/rules/gait.smk"
+include: "workflow/rules/optimize.smk"
 
 
 rule all:

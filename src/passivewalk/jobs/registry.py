@@ -44,6 +44,7 @@ def _outs(s):
 
 _GRID, _BASIN, _FIG = "passivewalk.jobs.grid", "passivewalk.jobs.basin", "passivewalk.jobs.figures"
 _GAIT = "passivewalk.jobs.gait_figures"
+_OPT = "passivewalk.jobs.optimize"
 
 #: Rule name -> its job.
 RULES: dict[str, Job] = {
@@ -78,6 +79,15 @@ RULES: dict[str, Job] = {
                      lambda s: (s.params.spec, s.params.gait, s.input.seed, _out(s))),
     "report": Job("passivewalk.jobs.report", "run_report",
                   lambda s: (s.params.manifest, _out(s))),
+    # gait optimisation (passivewalk.jobs.optimize, .optimize_figures)
+    "optimize_start": Job(_OPT, "run_optimize_start",
+                          lambda s: (s.params.spec, s.params.start, _out(s))),
+    "optimize_finish": Job(_OPT, "run_optimize_finish",
+                           lambda s: (s.params.spec, list(s.input.starts), s.output.history,
+                                      s.output.optimum)),
+    "optimize_figures": Job("passivewalk.jobs.optimize_figures", "run_optimize_figures",
+                            lambda s: (s.params.spec, s.input.history, s.input.optimum,
+                                       _outs(s))),
 }
 
 

@@ -48,6 +48,15 @@ properties:
     propertyNames: {$ref: "#/$defs/name"}
     additionalProperties:
       $ref: "#/$defs/gait"
+  optimize:
+    description: >
+      gait optimisations (passivewalk.analyses.optimize): CMA-ES over free
+      parameters for the least max|lambda|, one job per start, then a polish and a
+      verification
+    type: object
+    propertyNames: {$ref: "#/$defs/name"}
+    additionalProperties:
+      $ref: "#/$defs/optimize"
 
 $defs:
   name:
@@ -195,3 +204,52 @@ $defs:
         properties:
           steps: {type: integer, minimum: 1, default: 6}
           fps: {type: integer, minimum: 1, default: 15}
+  optimize:
+    type: object
+    additionalProperties: false
+    required: [free]
+    properties:
+      description: {type: string}
+      free:
+        description: "free parameters ('inertia' = the six tensor components; not R2)"
+        type: array
+        minItems: 1
+        items: {type: string}
+      bounds:
+        description: "box of a free variable: NAME: [lo, hi] (also k1..k3, r1..r3 for inertia)"
+        type: object
+        additionalProperties:
+          type: array
+          minItems: 2
+          maxItems: 2
+          items: {type: number}
+          x-error:
+            minItems: "must be [lo, hi]"
+            maxItems: "must be [lo, hi]"
+      preset: {description: the start gait, type: string, default: coleman2001}
+      fixed:
+        description: "parameters of the start changed from the preset (NAME: VALUE)"
+        type: object
+        propertyNames: {$ref: "#/$defs/param"}
+        additionalProperties: {type: number}
+      min_clearance: {description: "least swing-foot clearance (l)", type: number, default: 0.0028}
+      min_normal_force: {description: "least stance normal force (m g)", type: number, default: 0.001}
+      static_margin: {description: "least Zcm - R1 (l; 0: the walker cannot stand)", type: number, default: 0.0}
+      max_friction:
+        description: "largest friction coefficient the gait may need (friction_required); none: unconstrained"
+        $ref: "#/$defs/positive"
+      fitness_power:
+        description: "power mean of the nontrivial |lambda| the search minimises (the polish: max|lambda|)"
+        $ref: "#/$defs/positive"
+        default: 16.0
+      path_step: {description: "largest warm-start substep (unit-cube max norm)", type: number, exclusiveMinimum: 0, maximum: 1, default: 0.03}
+      starts: {description: "independent starts, one job each", type: integer, minimum: 1, default: 2}
+      seed: {description: "start k runs CMA-ES seeded 10007 seed + k", type: integer, minimum: 0, default: 0}
+      max_evals: {description: "evaluations per start (the binding budget: reproducible)", type: integer, minimum: 1, default: 600}
+      polish_evals: {description: "evaluations of the polish", type: integer, minimum: 1, default: 60}
+      budget_s:
+        description: "optional wall-clock limit per start, s (results then depend on the machine's speed)"
+        $ref: "#/$defs/positive"
+      polish_budget_s:
+        description: "optional wall-clock limit of the polish, s"
+        $ref: "#/$defs/positive"

@@ -14,7 +14,8 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = ["WARM", "SEED", "SPINE", "PART", "STUDY", "REPRODUCTION", "BASIN", "RAY_PART",
-           "RAYS", "BASIN_SUMMARY", "DECAY", "FIGURE", "REPORT", "LOGS", "figure", "log",
+           "RAYS", "BASIN_SUMMARY", "DECAY", "FIGURE", "REPORT", "OPT_START",
+           "OPT_HISTORY", "OPT_OPTIMUM", "OPT_FIGURES", "OPT_ANIMATION", "LOGS", "figure", "log",
            "all_outputs"]
 
 WARM = "results/warm-cache.json"
@@ -31,6 +32,14 @@ BASIN_SUMMARY = "results/basins/summary.parquet"
 DECAY = "results/gaits/{study}_decay.parquet"
 FIGURE = "results/figures/{name}_{kind}.{fmt}"
 REPORT = "results/report.html"
+#: Gait optimisations (own layout: their records have ``var_<name>`` columns that
+#: depend on the free set, so they are not part of results/dataset).
+OPT_START = "results/optimize/{opt}/start={start}/part-0.parquet"
+OPT_HISTORY = "results/optimize/{opt}/history.parquet"
+OPT_OPTIMUM = "results/optimize/{opt}/optimum.json"
+#: Figure kinds of an optimisation (results/figures/<name>_<kind>.<fmt>).
+OPT_FIGURES = ("opt_history", "opt_gait", "opt_eigenvalues")
+OPT_ANIMATION = "opt_walker"
 
 #: Log of each rule (Snakemake patterns).
 LOGS = {
@@ -53,6 +62,9 @@ LOGS = {
     "decay_figure": "logs/{study}/decay_figure.log",
     "animation": "logs/{study}/animation.log",
     "report": "logs/report.log",
+    "optimize_start": "logs/optimize/{opt}/start={start}.log",
+    "optimize_finish": "logs/optimize/{opt}/finish.log",
+    "optimize_figures": "logs/optimize/{opt}/figures.log",
 }
 
 
@@ -76,6 +88,8 @@ def all_outputs(plan: Any, report_inputs: list[str] = ()) -> list[str]:
     if plan.basins or plan.rays:
         out.append(BASIN_SUMMARY)
     out += [DECAY.format(study=g) for g in plan.gaits]
+    for o in getattr(plan, "optimize", {}):
+        out += [OPT_HISTORY.format(opt=o), OPT_OPTIMUM.format(opt=o)]
     if plan.figures:
         out += [p for p in report_inputs if p not in out]
         out.append(REPORT)

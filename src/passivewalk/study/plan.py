@@ -6,13 +6,14 @@ the report read: every section parsed and cross-checked in one pass.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from passivewalk.study.config import Study, parse_study, reproduce_studies
 from passivewalk.study.schema import check_config, schema
 from passivewalk.study.specs import (BasinSpec, GaitFigures, RaySpec, load_basins, load_gaits,
                                      load_rays)
+from passivewalk.study.optimize import OptimizeSpec, load_optimizations
 
 __all__ = ["Plan", "load_plan", "load_studies", "CONFIG_SECTIONS"]
 
@@ -31,6 +32,7 @@ class Plan:
     rays: Mapping[str, RaySpec]
     gaits: Mapping[str, GaitFigures]
     figures: bool = True
+    optimize: Mapping[str, OptimizeSpec] = field(default_factory=dict)
 
     @property
     def grid_studies(self) -> list[str]:
@@ -52,7 +54,7 @@ def load_plan(config: Mapping[str, Any]) -> Plan:
     out = {str(name): parse_study(name, d, solver) for name, d in studies.items()}
     return Plan(out, tuple(reproduce_studies(config, out)), load_basins(config, out),
                 load_rays(config, out), load_gaits(config, out),
-                bool(config.get("figures", True)))
+                bool(config.get("figures", True)), optimize=load_optimizations(config))
 
 
 def load_studies(config: Mapping[str, Any]) -> dict[str, Study]:

@@ -107,9 +107,15 @@ def anchors_from_records(problem: Problem, records, limit: int | None = None) ->
     return anchors
 
 
+#: cma treats seed 0 as "seed from the clock" (not reproducible): CMA-ES seed 0
+#: (run seed 0, start 0, restart 0) is replaced by this one, which no other
+#: start/restart reaches (seeds are 1000 start_seed + restart, restart <= 50 or 999).
+ZERO_SEED = 2**31 - 1
+
+
 def _cma(x0, sigma0, seed, popsize, max_evals):
     import cma
-    opts = {"bounds": [0.0, 1.0], "seed": int(seed), "popsize": int(popsize),
+    opts = {"bounds": [0.0, 1.0], "seed": int(seed) if int(seed) != 0 else ZERO_SEED, "popsize": int(popsize),
             "verbose": -9, "maxfevals": int(max_evals), "tolfun": 1e-9, "tolx": 1e-9,
             "tolflatfitness": 5, "CMA_active": True}
     return cma.CMAEvolutionStrategy(list(np.clip(x0, 0.0, 1.0)), sigma0, opts)

@@ -1,0 +1,90 @@
+# Gait optimisations (the config's `optimize:` section): one job per start
+# (CMA-ES, at most max_evals evaluations: reproducible), then one job that
+# polishes the best feasible record and verifies it, then the figures.
+# Layout: passivewalk.study.paths (OPT_*).
+
+OPTIMIZE = PLAN.optimize
+
+
+wildcard_constraints:
+    opt="[A-Za-z][A-Za-z0-9_-]*",
+    start=r"\d+",
+
+
+def optimize_spec(wildcards):
+    if wildcards.opt not in OPTIMIZE:
+        raise WorkflowError(f"no optimisation {wildcards.opt!r} under optimize:")
+    return OPTIMIZE[wildcards.opt].to_dict()
+
+
+def optimize_start_index(wildcards):
+    o = OPTIMIZE[wildcards.opt]
+    if int(wildcards.start) >= o.starts:
+        raise WorkflowError(f"optimize {o.name}: start {wildcards.start} out of range "
+                            f"0..{o.starts - 1}")
+    return int(wildcards.start)
+
+
+def optimize_starts(wildcards):
+    return [P.OPT_START.format(opt=wildcards.opt, start=k)
+            for k in range(OPTIMIZE[wildcards.opt].starts)]
+
+
+rule optimize_start:
+    input:
+        warm=P.WARM,
+    output:
+        P.OPT_START,
+    params:
+        spec=optimize_spec,
+        start=optimize_start_index,
+        code=code("optimize_start"),
+    log:
+        P.log("optimize_start"),
+    threads: 1
+    conda:
+        "../envs/passivewalk.yaml"
+    script:
+        JOB_SCRIPT
+
+
+rule optimize_finish:
+    input:
+        warm=P.WARM,
+        starts=optimize_starts,
+    output:
+        history=P.OPT_HISTORY,
+        optimum=P.OPT_OPTIMUM,
+    params:
+        spec=optimize_spec,
+        code=code("optimize_finish"),
+    log:
+        P.log("optimize_finish"),
+    threads: 1
+    conda:
+        "../envs/passivewalk.yaml"
+    script:
+        JOB_SCRIPT
+
+
+rule optimize_figures:
+    input:
+        history=P.OPT_HISTORY,
+        optimum=P.OPT_OPTIMUM,
+    output:
+        [f for k in P.OPT_FIGURES
+         for f in figure_outputs("{opt}", k, f"../report/{k}.rst", "Optimisation",
+                                 {"figure": k, "optimisation": "{opt}"})],
+        report(P.figure("{opt}", P.OPT_ANIMATION, "gif"), caption="../report/opt_walker.rst",
+               category="Optimisation",
+               labels={"figure": "animation", "optimisation": "{opt}"}),
+    params:
+        spec=optimize_spec,
+        code=code("optimize_figures"),
+    log:
+        P.log("optimize_figures"),
+    threads: 1
+    conda:
+        "../envs/passivewalk.yaml"
+    script:
+        JOB_SCRIPT
