@@ -1,7 +1,8 @@
 """Regenerate .test/expected/*.csv from a fresh run of the CI study
 (studies: <study>.csv; basin slices: basin_<name>.csv, their summary:
 basin_summary.csv; ray sets: rays_<name>.csv; decay of perturbations of a
-gait: decay_<study>.csv).
+gait: decay_<study>.csv; gait optimisations: opt_<name>.csv, the history of every
+evaluation without its wall-clock columns).
 
     python .test/make_expected.py            # runs snakemake in a temporary directory
 
@@ -18,7 +19,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-from passivewalk.study.dataset import read_table, to_csv
+from passivewalk.study.dataset import DETERMINISTIC_EXCLUDE, read_table, to_csv
+
+#: Wall-clock columns of an optimisation's history (the rest is a function of the seed).
+OPT_EXCLUDE = (*DETERMINISTIC_EXCLUDE, "seconds", "elapsed_s")
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -42,6 +46,9 @@ def main() -> int:
             print(f"wrote {dest.relative_to(ROOT)}")
         for f in sorted((Path(tmp) / "results" / "gaits").glob("*_decay.parquet")):
             dest = to_csv(read_table(f), out / f"decay_{f.stem[:-len('_decay')]}.csv")
+            print(f"wrote {dest.relative_to(ROOT)}")
+        for f in sorted((Path(tmp) / "results" / "optimize").glob("*/history.parquet")):
+            dest = to_csv(read_table(f), out / f"opt_{f.parent.name}.csv", exclude=OPT_EXCLUDE)
             print(f"wrote {dest.relative_to(ROOT)}")
     return 0
 

@@ -78,5 +78,14 @@ gaits:               # figures of a study's seed gait
       perturbations: [{psi: 0.002}, {theta_st: 0.01}, {dphi: 0.01}]
     animation: {steps: 6, fps: 15}
 
+optimize:            # gait optimisation (passivewalk.analyses.optimize; docs/optimization.md)
+  paper_opt:
+    description: CMA-ES over foot radius, hip width and centre of mass for the least max|lambda|
+    free: [R1, W, Xcm, Zcm]   # start: the paper's gait (preset coleman2001)
+    starts: 2        # independent starts, one job each (CMA-ES seed 10007 seed + k)
+    seed: 0
+    max_evals: 600   # evaluations per start: the binding budget (reruns give identical files)
+    polish_evals: 60 # local CMA-ES from the best feasible record, then verification at 1e-13
+
 reproduce: [paper]   # compared with the published q*, period and max|lambda|
 figures: true        # figures, the animation and results/report.html (false: data only)

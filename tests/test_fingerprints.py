@@ -29,7 +29,8 @@ TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
 
 GRID = {"warm_cache", "seed", "spine", "column", "aggregate", "reproduction"}
 FIGURES = {"stability_map", "basin_figure", "ray_figure", "eigenvalue_figure", "decay_figure",
-           "gait_figure", "animation"}
+           "gait_figure", "animation", "optimize_figures"}
+OPTIMIZE = {"optimize_start", "optimize_finish"}
 
 
 def _snakemake(workdir: Path, src: Path, *args: str) -> subprocess.CompletedProcess:
@@ -93,6 +94,14 @@ def test_edit_of_the_figure_code_reruns_figures_and_report_only(touched, tmp_pat
     src = _edited_copy(tmp_path, "figures_edit", "presentation/figures.py")
     planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
     assert planned == FIGURES | {"report"}, planned
+
+
+def test_edit_of_the_search_reruns_optimize_jobs_only(touched, tmp_path):
+    src = _edited_copy(tmp_path, "search_edit", "analyses/optimize/search.py")
+    planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
+    assert OPTIMIZE <= planned, planned
+    assert planned <= OPTIMIZE | {"optimize_figures", "report"}, planned
+    assert "passivewalk.analyses.optimize.search" not in closure("passivewalk.jobs.grid")
 
 
 def test_without_an_edit_nothing_reruns(touched):

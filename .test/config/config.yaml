@@ -37,3 +37,11 @@ gaits:
     animation: {steps: 2, fps: 6}
 reproduce: [paper]
 figures: true
+optimize:
+  tiny_opt:
+    description: 2 free parameters, 2 starts x 30 evaluations, a 10-evaluation polish
+    free: [Xcm, W]
+    starts: 2
+    seed: 0
+    max_evals: 30
+    polish_evals: 10

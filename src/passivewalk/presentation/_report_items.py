@@ -262,3 +262,7 @@ RENDER = {"reproduction": _reproduction, "stability_map": _stability_map, "gait"
            "eigenvalues": _eigenvalues, "decay": _decay, "animation": _animation,
            "basin_slice": _basin_slice, "rays": _rays, "basin_summary": _basin_summary}
 
+# Gait optimisations (passivewalk.presentation._report_optimize).
+from passivewalk.presentation._report_optimize import RENDER_OPTIMIZE  # noqa: E402
+
+RENDER.update(RENDER_OPTIMIZE)

@@ -17,7 +17,8 @@ The manifest (built by the workflow, ``workflow/rules/common.smk``) is a
 mapping: ``command`` (str), ``config_file`` (str or None), ``config`` (the
 resolved workflow config) and ``items``, a list of mappings with ``kind``
 (reproduction, stability_map, gait, eigenvalues, decay, animation, basin_slice,
-rays, basin_summary), ``name``, ``image`` or ``table`` (a path), ``files``
+rays, basin_summary, opt_history, opt_table, opt_gait,
+opt_eigenvalues, opt_animation), ``name``, ``image`` or ``table`` (a path), ``files``
 (further outputs, e.g. the SVG) and ``sources`` (the data files it came from).
 Paths are relative to the working directory.
 
@@ -58,6 +59,8 @@ SECTIONS = (
     ("stability", "Stability maps", ("stability_map",)),
     ("gait", "The gait", ("gait", "eigenvalues", "decay", "animation")),
     ("basins", "Basins of attraction", ("basin_summary", "basin_slice", "rays")),
+    ("optimisation", "Gait optimisation",
+     ("opt_history", "opt_table", "opt_gait", "opt_eigenvalues", "opt_animation")),
 )
 KINDS = tuple(k for _, _, kinds in SECTIONS for k in kinds)
 
