@@ -84,7 +84,7 @@ optimize:            # gait optimisation (passivewalk.analyses.optimize; docs/op
     free: [R1, W, Xcm, Zcm]   # start: the paper's gait (preset coleman2001)
     starts: 2        # independent starts, one job each (CMA-ES seed 10007 seed + k)
     seed: 0
-    max_evals: 600   # evaluations per start: the binding budget (reruns give identical files)
+    max_evals: 3000  # evaluations per start (~6 ms CPU each): the binding budget, reruns give identical files
     polish_evals: 60 # local CMA-ES from the best feasible record, then verification at 1e-13
 
 reproduce: [paper]   # compared with the published q*, period and max|lambda|

@@ -73,9 +73,11 @@ rule optimize_figures:
         optimum=P.OPT_OPTIMUM,
     output:
         [f for k in P.OPT_FIGURES
-         for f in figure_outputs("{opt}", k, f"../report/{k}.rst", "Optimisation",
-                                 {"figure": k, "optimisation": "{opt}"})],
-        report(P.figure("{opt}", P.OPT_ANIMATION, "gif"), caption="../report/opt_walker.rst",
+         for f in (report(P.opt_figure("{opt}", k), caption=f"../report/{k}.rst",
+                          category="Optimisation",
+                          labels={"figure": k, "optimisation": "{opt}"}),
+                   P.opt_figure("{opt}", k, "svg"))],
+        report(P.opt_figure("{opt}", P.OPT_ANIMATION, "gif"), caption="../report/opt_walker.rst",
                category="Optimisation",
                labels={"figure": "animation", "optimisation": "{opt}"}),
     params:

@@ -35,6 +35,9 @@ def add_optimize_parser(sub) -> None:
                    help="least stance normal force (default 1e-3)")
     p.add_argument("--static-margin", type=float, default=0.0,
                    help="least Zcm - R1 (default 0: the walker cannot stand)")
+    p.add_argument("--max-friction", type=float, default=None, metavar="MU",
+                   help="largest friction coefficient the gait may need (friction_required, "
+                        "located over the stance phase; default: unconstrained)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--budget-s", type=float, default=60.0, help="wall-clock budget, s")
     p.add_argument("--max-evals", type=int, default=200000, help="evaluation budget")
@@ -59,10 +62,16 @@ def _problem(args):
             raise ParameterError(f"{what} must be > 0, got {name}")
     if args.starts < 1 or args.jobs < 1 or args.max_evals < 10:
         raise ParameterError("--starts and --jobs must be >= 1, --max-evals >= 10")
+    friction = {}
+    if args.max_friction is not None:
+        if not args.max_friction > 0:
+            raise ParameterError(f"--max-friction must be > 0, got {args.max_friction}")
+        from passivewalk.analyses.optimize.friction import friction_required
+        friction = {"friction_metric": friction_required, "max_friction": args.max_friction}
     problem = make_problem(free, bounds, preset=args.preset, fixed=fixed,
                            min_clearance=args.min_clearance,
                            min_normal_force=args.min_normal_force,
-                           static_margin=args.static_margin)
+                           static_margin=args.static_margin, **friction)
     problem.space.check_bounds_used(bounds)
     problem.space.check_start()
     return problem

@@ -56,15 +56,15 @@ def report_manifest(plan: Plan, config: Mapping[str, Any], config_file: str | No
     ]
     for o in getattr(plan, "optimize", {}):
         hist, opt = P.OPT_HISTORY.format(opt=o), P.OPT_OPTIMUM.format(opt=o)
-        items.append({"kind": "opt_history", "name": o, "image": P.figure(o, "opt_history"),
-                      "files": [P.figure(o, "opt_history", "svg")], "sources": [hist, opt]})
+        items.append({"kind": "opt_history", "name": o, "image": P.opt_figure(o, "opt_history"),
+                      "files": [P.opt_figure(o, "opt_history", "svg")], "sources": [hist, opt]})
         items.append({"kind": "opt_table", "name": o, "table": opt, "files": [],
                       "sources": [opt]})
         for kind in ("opt_gait", "opt_eigenvalues"):
-            items.append({"kind": kind, "name": o, "image": P.figure(o, kind),
-                          "files": [P.figure(o, kind, "svg")], "sources": [opt]})
+            items.append({"kind": kind, "name": o, "image": P.opt_figure(o, kind),
+                          "files": [P.opt_figure(o, kind, "svg")], "sources": [opt]})
         items.append({"kind": "opt_animation", "name": o,
-                      "image": P.figure(o, P.OPT_ANIMATION, "gif"), "files": [],
+                      "image": P.opt_figure(o, P.OPT_ANIMATION, "gif"), "files": [],
                       "sources": [opt]})
     return {"command": command, "config_file": config_source(config, config_file),
             "config": config, "items": items}

@@ -15,7 +15,8 @@ from typing import Any
 
 __all__ = ["WARM", "SEED", "SPINE", "PART", "STUDY", "REPRODUCTION", "BASIN", "RAY_PART",
            "RAYS", "BASIN_SUMMARY", "DECAY", "FIGURE", "REPORT", "OPT_START",
-           "OPT_HISTORY", "OPT_OPTIMUM", "OPT_FIGURES", "OPT_ANIMATION", "LOGS", "figure", "log",
+           "OPT_HISTORY", "OPT_OPTIMUM", "OPT_FIGURE", "OPT_FIGURES", "OPT_ANIMATION", "LOGS",
+           "figure", "opt_figure", "log",
            "all_outputs"]
 
 WARM = "results/warm-cache.json"
@@ -37,7 +38,8 @@ REPORT = "results/report.html"
 OPT_START = "results/optimize/{opt}/start={start}/part-0.parquet"
 OPT_HISTORY = "results/optimize/{opt}/history.parquet"
 OPT_OPTIMUM = "results/optimize/{opt}/optimum.json"
-#: Figure kinds of an optimisation (results/figures/<name>_<kind>.<fmt>).
+#: Figures of an optimisation (a folder of their own: no clash with a study's figures).
+OPT_FIGURE = "results/figures/optimize/{opt}_{kind}.{fmt}"
 OPT_FIGURES = ("opt_history", "opt_gait", "opt_eigenvalues")
 OPT_ANIMATION = "opt_walker"
 
@@ -71,6 +73,11 @@ LOGS = {
 def figure(name: str, kind: str, fmt: str = "png") -> str:
     """A figure's path: ``results/figures/<name>_<kind>.<fmt>``."""
     return FIGURE.format(name=name, kind=kind, fmt=fmt)
+
+
+def opt_figure(name: str, kind: str, fmt: str = "png") -> str:
+    """An optimisation's figure: ``results/figures/optimize/<name>_<kind>.<fmt>``."""
+    return OPT_FIGURE.format(opt=name, kind=kind, fmt=fmt)
 
 
 def log(rule: str) -> str:
