@@ -83,6 +83,14 @@ def _gaits() -> dict[str, SS.GaitFigures]:
     return SS.load_gaits(cfg, SP.load_studies(cfg))
 
 
+def _optimizations() -> dict:
+    return SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text())).optimize
+
+
+#: Wall-clock columns of an optimisation's records (the rest is a function of the seed).
+OPT_TIMING = (*D.DETERMINISTIC_EXCLUDE, "seconds", "elapsed_s")
+
+
 def _figures(workdir: Path) -> list[Path]:
     """Every figure and animation the CI study must produce."""
     out = [P.figure(n, "stability", x) for n, s in _studies().items() if s.has_grid
@@ -92,6 +100,9 @@ def _figures(workdir: Path) -> list[Path]:
     out += [P.figure(n, k, x) for n in _gaits() for k in ("gait", "eigenvalues", "decay")
             for x in ("png", "svg")]
     out += [P.figure(n, "walker", "gif") for n in _gaits()]
+    out += [P.opt_figure(n, k, x) for n in _optimizations() for k in P.OPT_FIGURES
+            for x in ("png", "svg")]
+    out += [P.opt_figure(n, P.OPT_ANIMATION, "gif") for n in _optimizations()]
     out = [workdir / o for o in out]
     return out
 
@@ -185,6 +196,20 @@ def test_matches_expected_results(run_a):
         actual = D.read_table(run_a / P.BASIN.format(basin=name))
         expected = D.read_csv(EXPECTED / f"basin_{name}.csv")
         assert D.compare_tables(actual, expected, tol=1e-9, keys=("i_a", "i_b")) == []
+
+
+def test_optimisation_history_matches_expected(run_a):
+    """The history is a function of the seed and the evaluation budget: the same
+    records as .test/expected (floats to 1e-9), but for the wall-clock columns."""
+    import json
+    for name, spec in _optimizations().items():
+        actual = D.read_table(run_a / P.OPT_HISTORY.format(opt=name))
+        expected = D.read_csv(EXPECTED / f"opt_{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9, keys=("start_id", "evaluation"),
+                                exclude=OPT_TIMING) == []
+        opt = json.loads((run_a / P.OPT_OPTIMUM.format(opt=name)).read_text())
+        assert opt["status"] in ("ok", "not_verified", "no_feasible_gait")
+        assert set(opt["stop_reasons"]) == {str(k) for k in range(spec.starts)}
 
 
 def test_basin_slice(run_a):
@@ -381,6 +406,9 @@ def test_code_hash_is_the_rules_fingerprint(run_a):
               P.BASIN.format(basin="paper_tiny"): "basin_slice",
               P.RAYS.format(rays="paper_rays_tiny"): "ray_aggregate",
               P.BASIN_SUMMARY: "basin_summary", P.DECAY.format(study="paper"): "decay"}
+    for o in _optimizations():
+        expect[P.OPT_START.format(opt=o, start=0)] = "optimize_start"
+        expect[P.OPT_HISTORY.format(opt=o)] = "optimize_finish"
     for path, rule in expect.items():
         assert D.read_metadata(run_a / path)["code_hash"] == code_of(rule), path
     assert code_of("seed") != code_of("basin_slice")
@@ -441,6 +469,12 @@ def test_rerun_and_cores_give_identical_content(run_a, run_b):
     for rel in others:
         a, b = D.read_table(run_a / "results" / rel), D.read_table(d / "results" / rel)
         assert D.tables_equal(a, b), rel
+    for name, spec in _optimizations().items():
+        rels = [P.OPT_START.format(opt=name, start=k) for k in range(spec.starts)]
+        for rel in [*rels, P.OPT_HISTORY.format(opt=name)]:
+            a, b = D.read_table(run_a / rel), D.read_table(d / rel)
+            assert D.compare_tables(a, b, tol=0.0, keys=("start_id", "evaluation"),
+                                    exclude=OPT_TIMING) == [], rel
     for f in _figures(run_a):             # figures and the animation: the same bytes
         assert f.read_bytes() == (d / f.relative_to(run_a)).read_bytes(), f
     pa_ = {p.relative_to(run_a): D.read_table(p) for p in _parts(run_a)}
