@@ -117,3 +117,26 @@ def _command():
 REPORT_MANIFEST = report_manifest(PLAN, config, CONFIG_FILE, _command())
 # Every file the report shows or cites (its inputs), once each, in order.
 REPORT_INPUTS = manifest_files(REPORT_MANIFEST)
+
+
+# Gait optimisations (workflow/rules/optimize.smk).
+OPTIMIZE = PLAN.optimize
+
+
+def optimize_spec(wildcards):
+    if wildcards.opt not in OPTIMIZE:
+        raise WorkflowError(f"no optimisation {wildcards.opt!r} under optimize:")
+    return OPTIMIZE[wildcards.opt].to_dict()
+
+
+def optimize_start_index(wildcards):
+    o = OPTIMIZE[wildcards.opt]
+    if int(wildcards.start) >= o.starts:
+        raise WorkflowError(f"optimize {o.name}: start {wildcards.start} out of range "
+                            f"0..{o.starts - 1}")
+    return int(wildcards.start)
+
+
+def optimize_starts(wildcards):
+    return [P.OPT_START.format(opt=wildcards.opt, start=k)
+            for k in range(OPTIMIZE[wildcards.opt].starts)]

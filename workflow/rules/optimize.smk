@@ -1,33 +1,11 @@
 # Gait optimisations (the config's `optimize:` section): one job per start
 # (CMA-ES, at most max_evals evaluations: reproducible), then one job that
 # polishes the best feasible record and verifies it, then the figures.
-# Layout: passivewalk.study.paths (OPT_*).
-
-OPTIMIZE = PLAN.optimize
-
+# Layout: passivewalk.study.paths (OPT_*); input functions in common.smk.
 
 wildcard_constraints:
     opt="[A-Za-z][A-Za-z0-9_-]*",
     start=r"\d+",
-
-
-def optimize_spec(wildcards):
-    if wildcards.opt not in OPTIMIZE:
-        raise WorkflowError(f"no optimisation {wildcards.opt!r} under optimize:")
-    return OPTIMIZE[wildcards.opt].to_dict()
-
-
-def optimize_start_index(wildcards):
-    o = OPTIMIZE[wildcards.opt]
-    if int(wildcards.start) >= o.starts:
-        raise WorkflowError(f"optimize {o.name}: start {wildcards.start} out of range "
-                            f"0..{o.starts - 1}")
-    return int(wildcards.start)
-
-
-def optimize_starts(wildcards):
-    return [P.OPT_START.format(opt=wildcards.opt, start=k)
-            for k in range(OPTIMIZE[wildcards.opt].starts)]
 
 
 rule optimize_start:

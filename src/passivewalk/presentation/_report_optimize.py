@@ -37,7 +37,8 @@ def _history(ctx: _Context, item) -> str:
     ver = opt.get("verification") or {}
     curves = history_curves(df)
     per = []
-    for sid, g in df.groupby("start_id", sort=True):
+    groups = sorted(df.groupby("start_id", sort=True), key=lambda kv: (kv[0] < 0, kv[0]))
+    for sid, g in groups:       # the starts, then the polish (start_id -1)
         x, y = curves.get(int(sid), ((), ()))
         lab = "polish" if sid < 0 else f"start {sid}"
         best = f"best max|λ| {y[-1]:.5f}" if len(y) else "no feasible point"
