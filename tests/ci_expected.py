@@ -8,9 +8,11 @@ from pathlib import Path
 
 from passivewalk.study import golden as G
 from passivewalk.study import paths as P
-from passivewalk.study.dataset import read_csv, read_table
+from passivewalk.study.dataset import DETERMINISTIC_EXCLUDE, read_csv, read_table
 
 EXPECTED = Path(__file__).resolve().parents[1] / ".test" / "expected"
+#: Wall-clock columns of the optimisation records (not reproducible).
+OPT_TIMING = (*DETERMINISTIC_EXCLUDE, "elapsed_s")
 
 
 def expected_pairs(plan, studies=None):
@@ -26,6 +28,8 @@ def expected_pairs(plan, studies=None):
         out.append((P.BASIN_SUMMARY, EXPECTED / "basin_summary.csv", ("kind", "name")))
     out += [(P.DECAY.format(study=g), EXPECTED / f"decay_{g}.csv", ("label", "step"))
             for g in plan.gaits]
+    out += [(P.OPT_HISTORY.format(opt=o), EXPECTED / f"opt_{o}.csv", ("start_id", "evaluation"))
+            for o in plan.optimize]
     return out
 
 
@@ -34,5 +38,12 @@ def mismatches(run_dir: Path, plan, studies=None) -> list[str]:
     problems = []
     for rel, csv, keys in expected_pairs(plan, studies):
         problems += [f"{rel}: {m}" for m in
-                     G.compare_golden(read_table(Path(run_dir) / rel), read_csv(csv), keys=keys)]
+                     G.compare_golden(read_table(Path(run_dir) / rel), read_csv(csv), keys=keys,
+                                      exclude=OPT_TIMING)]
     return problems
+
+
+def exact_mismatches(a, b, keys) -> list[str]:
+    """Differences between two tables of the same computation, to the last bit
+    (wall-clock columns excluded)."""
+    return G.compare_golden(a, b, keys=keys, exclude=OPT_TIMING, tolerances={"*": G.Tolerance()})

@@ -36,7 +36,7 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from ci_expected import mismatches
+from ci_expected import exact_mismatches, mismatches
 from passivewalk.study import dataset as D
 from passivewalk.study import paths as P
 from passivewalk.study import config as SC
@@ -90,7 +90,6 @@ def _optimizations() -> dict:
 
 
 #: Wall-clock columns of an optimisation's records (the rest is a function of the seed).
-OPT_TIMING = (*D.DETERMINISTIC_EXCLUDE, "seconds", "elapsed_s")
 
 
 def _figures(workdir: Path) -> list[Path]:
@@ -198,13 +197,12 @@ def test_matches_expected_results(run_a):
 
 def test_optimisation_history_matches_expected(run_a):
     """The history is a function of the seed and the evaluation budget: the same
-    records as .test/expected (floats to 1e-9), but for the wall-clock columns."""
+    records as .test/expected (per-column tolerances), but for the wall-clock columns;
+    the optimum file says how the search ended."""
     import json
+    plan = SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text()))
+    assert plan.optimize and mismatches(run_a, plan) == []
     for name, spec in _optimizations().items():
-        actual = D.read_table(run_a / P.OPT_HISTORY.format(opt=name))
-        expected = D.read_csv(EXPECTED / f"opt_{name}.csv")
-        assert D.compare_tables(actual, expected, tol=1e-9, keys=("start_id", "evaluation"),
-                                exclude=OPT_TIMING) == []
         opt = json.loads((run_a / P.OPT_OPTIMUM.format(opt=name)).read_text())
         assert opt["status"] in ("ok", "not_verified", "no_feasible_gait")
         assert set(opt["stop_reasons"]) == {str(k) for k in range(spec.starts)}
@@ -462,8 +460,7 @@ def test_rerun_and_cores_give_identical_content(run_a, run_b):
         rels = [P.OPT_START.format(opt=name, start=k) for k in range(spec.starts)]
         for rel in [*rels, P.OPT_HISTORY.format(opt=name)]:
             a, b = D.read_table(run_a / rel), D.read_table(d / rel)
-            assert D.compare_tables(a, b, tol=0.0, keys=("start_id", "evaluation"),
-                                    exclude=OPT_TIMING) == [], rel
+            assert exact_mismatches(a, b, ("start_id", "evaluation")) == [], rel
     for f in _figures(run_a):             # figures and the animation: the same bytes
         assert f.read_bytes() == (d / f.relative_to(run_a)).read_bytes(), f
     pa_ = {p.relative_to(run_a): D.read_table(p) for p in _parts(run_a)}
