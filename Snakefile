@@ -30,6 +30,7 @@ validate(config, str(SCHEMA_PATH), set_default=False)
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/study.smk"
+include: "workflow/rules/branch.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/basin.smk"
 include: "workflow/rules/gait.smk"

@@ -78,5 +78,61 @@ gaits:               # figures of a study's seed gait
       perturbations: [{psi: 0.002}, {theta_st: 0.01}, {dphi: 0.01}]
     animation: {steps: 6, fps: 15}
 
+branches:            # branches of a gait along one parameter, events located (docs/branches.md)
+  alpha:
+    description: slope, from the paper's gait, both directions
+    param: alpha     # any of the 13 parameters
+    preset: coleman2001
+    max_points: 100  # points per direction
+  W:
+    description: hip width, from the paper's gait, both directions
+    param: W
+    max_points: 100
+  R1:
+    description: foot radius, from the paper's gait, both directions
+    param: R1
+    max_points: 100
+  Zcm:
+    description: height of the centre of mass, from the paper's gait, both directions
+    param: Zcm
+    max_points: 100
+
+boundaries:          # located boundaries followed across a grid study's box, drawn on its map
+  alpha_W_ns:
+    description: the Neimark-Sacker point below the paper's W, across alpha
+    study: alpha_W
+    kind: neimark_sacker
+    param: W         # the branch parameter (a grid axis); the curve runs along the other axis
+    direction: -1    # the event below the seed's W
+    count: 41        # alpha values (the grid's)
+  alpha_W_grazing:
+    description: the mid-swing scuff below the paper's W, across alpha
+    study: alpha_W
+    kind: grazing
+    param: W
+    direction: -1
+    count: 41
+  alpha_R1_ns:
+    description: the Neimark-Sacker point above the paper's R1, across alpha
+    study: alpha_R1
+    kind: neimark_sacker
+    param: R1
+    direction: 1
+    count: 41
+  alpha_R1_pd:
+    description: the period doubling above the paper's R1, across alpha
+    study: alpha_R1
+    kind: period_doubling
+    param: R1
+    direction: 1
+    count: 41
+  alpha_R1_grazing:
+    description: the mid-swing scuff above the paper's R1, across alpha
+    study: alpha_R1
+    kind: grazing
+    param: R1
+    direction: 1
+    count: 41
+
 reproduce: [paper]   # compared with the published q*, period and max|lambda|
 figures: true        # figures, the animation and results/report.html (false: data only)

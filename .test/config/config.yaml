@@ -35,5 +35,20 @@ gaits:
     steps: 2
     decay: {n_steps: 30, perturbations: [{psi: 0.002}, {dphi: 0.01}]}
     animation: {steps: 2, fps: 6}
+branches:
+  W_tiny:
+    description: a short branch along W from the paper's gait (NS below, the seed above)
+    param: W
+    max_points: 12
+    bounds: [0.25, 0.45]
+boundaries:
+  tiny_ns:
+    description: the Neimark-Sacker point below the paper's W across the tiny grid's alpha
+    study: tiny
+    kind: neimark_sacker
+    param: W
+    direction: -1
+    count: 5
+    max_points: 30
 reproduce: [paper]
 figures: true

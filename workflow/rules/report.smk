@@ -18,12 +18,14 @@ localrules:
     ray_figure,
     eigenvalue_figure,
     decay_figure,
+    branch_figure,
     report,
 
 
 rule stability_map:
     input:
         P.STUDY,
+        boundaries=study_boundaries,
     output:
         figure_outputs("{study}", "stability", "../report/stability_map.rst", "Stability maps",
                        {"figure": "stability map", "study": "{study}"}),

@@ -19,13 +19,43 @@ from passivewalk.presentation.figures import (plot_basin_slice, plot_decay, plot
 from passivewalk.study.config import Study
 from passivewalk.study.dataset import N_EIG, read_metadata, read_table
 
-__all__ = ["run_stability_map", "run_basin_figure", "run_ray_figure", "run_eigenvalue_figure",
+__all__ = ["boundary_curves", "run_stability_map", "run_basin_figure", "run_ray_figure", "run_eigenvalue_figure",
            "run_decay_figure"]
 
 
+#: Legend text of each boundary kind drawn over a stability map.
+BOUNDARY_LABELS = {"neimark_sacker": "Neimark–Sacker", "period_doubling": "period doubling",
+                   "fold": "fold", "grazing": "grazing (scuff)", "liftoff": "liftoff"}
+
+
+def boundary_curves(paths, x: str, y: str) -> list[dict]:
+    """The located points of boundary files (:mod:`passivewalk.jobs.branch`) as curves in
+    the map's parameters (x, y), one per file and half, sorted along q."""
+    curves = []
+    for path in paths:
+        df = read_table(path).to_pandas()
+        ok = df[df["status"] == "ok"]
+        if not len(ok):
+            continue
+        kind, q, param = ok["kind"].iloc[0], ok["q_name"].iloc[0], ok["param"].iloc[0]
+        ok = ok.sort_values("q")
+        coords = {q: ok["q"].to_numpy(), param: ok["value"].to_numpy()}
+        if x not in coords or y not in coords:
+            continue
+        curves.append({"x": coords[x], "y": coords[y], "kind": kind,
+                       "label": BOUNDARY_LABELS.get(kind, kind)})
+    # one legend entry per kind
+    seen = set()
+    for c in curves:
+        if c["kind"] in seen:
+            c["label"] = "_nolegend_"
+        seen.add(c["kind"])
+    return curves
+
+
 @job
-def run_stability_map(spec: Mapping[str, Any] | Study, aggregate: str, outputs, *,
-                      threads: int = 1) -> None:
+def run_stability_map(spec: Mapping[str, Any] | Study, aggregate: str, outputs,
+                      boundaries=(), *, threads: int = 1) -> None:
     """Figure job: :func:`passivewalk.presentation.figures.plot_stability_map` of a grid study --
     max|lambda| (diverging, centred at 1), step period and least clearance over the
     two grid parameters; no-gait points hatched, the stable region outlined, the
@@ -43,8 +73,10 @@ def run_stability_map(spec: Mapping[str, Any] | Study, aggregate: str, outputs, 
     title = (f"{study.name}: {n_stable} stable gaits, {n_ok} gaits, {len(frame) - n_ok} "
              f"points without a gait ({a.count} × {b.count} grid; ★ {pre.name})")
     log.info("%s", title)
+    curves = boundary_curves(boundaries, a.param, b.param)
     save_figures(outputs, lambda stem, fmts: plot_stability_map(
-        frame, a.param, b.param, stem, reference=ref, title=title, formats=fmts))
+        frame, a.param, b.param, stem, reference=ref, title=title, formats=fmts,
+        curves=curves))
 
 
 @job

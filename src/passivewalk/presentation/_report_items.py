@@ -68,7 +68,107 @@ def _stability_map(ctx: _Context, item) -> str:
               + ", ".join(f"{_e(k)} {v}" for k, v in bad.items()) + ")" if n > n_ok else "")
            + f".{best}  ★: the paper's gait ({_sym(a.param)} = {pre[a.param]:g}, "
            f"{_sym(b.param)} = {pre[b.param]:g}).")
+    cap += _boundary_text(ctx, item["sources"][1:])
     return ctx.figure(item, cap)
+
+
+_BOUNDARY_NAMES = {"neimark_sacker": "Neimark–Sacker", "period_doubling": "period doubling",
+                   "fold": "fold", "grazing": "grazing", "liftoff": "liftoff"}
+
+
+def _boundary_text(ctx: _Context, sources) -> str:
+    """The boundary curves drawn over a map, in numbers (from their files)."""
+    parts = []
+    for src in sources:
+        df = ctx.frame(src)
+        ok = df[df["status"] == "ok"].sort_values("q")
+        kind = str(df["kind"].iloc[0]) if len(df) else "?"
+        lost = df[df["status"] == "lost"]
+        if len(ok):
+            q, p = str(ok["q_name"].iloc[0]), str(ok["param"].iloc[0])
+            text = (f"{_e(_BOUNDARY_NAMES.get(kind, kind))}: {len(ok)} located points, "
+                    f"{_sym(p)} from {ok['value'].iloc[0]:.6f} at {_sym(q)} = "
+                    f"{ok['q'].iloc[0]:.4g} to {ok['value'].iloc[-1]:.6f} at "
+                    f"{_sym(q)} = {ok['q'].iloc[-1]:.4g}")
+        else:
+            text = f"{_e(_BOUNDARY_NAMES.get(kind, kind))}: no located point"
+        if len(lost):
+            text += " (ended early: " + "; ".join(_e(str(r)) for r in lost["reason"]) + ")"
+        parts.append(text)
+    if not parts:
+        return ""
+    return ("  Curves: the stability boundaries located on branches through the seed "
+            "(<code>passivewalk.analyses.branches.walker_boundary</code>, each point an "
+            "event located to ~1e-13 in the parameter), followed across the box — "
+            + "; ".join(parts) + ".")
+
+
+_EVENT_WORDS = {"fold": "fold (λ = +1: two gaits merge and vanish)",
+                "branch_point": "branch point (λ = +1)",
+                "period_doubling": "period doubling (λ = −1: a limping period-2 gait is born)",
+                "neimark_sacker": "Neimark–Sacker (a complex pair leaves the unit circle)",
+                "grazing": "grazing (a mid-swing scuff appears)",
+                "liftoff": "liftoff (stance-foot normal force 0)",
+                "static_stability": "static stability (Z_cm = R1 + R2: it can stand)",
+                "lost": "lost (no gait one step further)", "end": "end"}
+
+
+def _branch(ctx: _Context, item) -> str:
+    pts, evs = ctx.frame(item["sources"][0]), ctx.frame(item["sources"][1])
+    md = ctx.meta(item["sources"][0])
+    spec = md.get("spec", {})
+    name, param = item["name"], str(spec.get("param", ""))
+    n_pd = int((pts["steps_per_period"] == 2).sum()) if "steps_per_period" in pts else 0
+    seed = pts[pts["point_type"] == "seed"] if "point_type" in pts else pts.iloc[:0]
+    where = ""
+    if len(seed):
+        s0 = seed.iloc[0]
+        where = (f" from the gait at {_sym(param)} = {s0['param_value']:.6g} (max|λ| = "
+                 f"{s0['max_abs_eigenvalue']:.4f})")
+    main = evs[(evs["branch_id"] == 0)] if len(evs) else evs
+    first = {}
+    for side, sel in (("below", main["arclength"] < 0), ("above", main["arclength"] > 0)) \
+            if len(main) else ():
+        ev = main[sel & main["type"].isin(["neimark_sacker", "period_doubling", "fold",
+                                          "grazing", "liftoff"])]
+        if len(ev):
+            e = ev.loc[ev["arclength"].abs().idxmin()]
+            first[side] = f"{_EVENT_WORDS.get(e['type'], e['type'])} at {_sym(param)} = {e['value']:.9f}"
+    lost = ""
+    if len(pts) == 0:
+        lost = ("  <b>No points</b>: " + "; ".join(_e(str(r)) for r in evs["reason"]) + ".")
+    cap = (f"Branch <b>{_e(name)}</b> along {_sym(param)}{where} "
+           "(<code>passivewalk.analyses.branches.run_branch</code>: pseudo-arclength "
+           f"continuation, both directions{'' if spec.get('to') is None else ' toward ' + str(spec['to'])}, "
+           f"up to {spec.get('max_points')} points each): {len(pts)} points"
+           + (f" ({n_pd} on period-2 branches)" if n_pd else "")
+           + f", {len(evs)} events.  Top: max|λ| (log scale) and the step period; bottom "
+           "figure: the leading nontrivial eigenvalues across the unit circle.  "
+           + ("Stability is lost first " + " and ".join(f"{k} the seed by {v}"
+                                                      for k, v in first.items()) + "."
+              if first else "") + lost)
+    out = ctx.figure(item, cap)
+    if len(pts):
+        out += ctx.figure({**item, "kind": "eigenpath", "image": item["files"][1],
+                           "sources": []},
+                          f"The leading eigenvalues of branch <b>{_e(name)}</b> (period-1 "
+                          f"branch) in the complex plane, coloured by {_sym(param)}, with the "
+                          "unit circle; marked: the critical eigenvalues of its located "
+                          "events.")
+    rows = [[str(e.type), int(e.branch_id), f"{e.value:.10g}" if np.isfinite(e.value) else "–",
+             f"{np.hypot(e.eigenvalue_re, e.eigenvalue_im):.6f}"
+             if np.isfinite(e.eigenvalue_re) else "–",
+             _num(e.angle if np.isfinite(e.angle) else None, ".6f"),
+             f"{e.period:.6f}" if np.isfinite(e.period) else "–", _Raw(_e(str(e.reason)))]
+            for e in evs.itertuples(index=False)]
+    body = _table(["event", "branch", _sym(param), "|λ|", "angle (rad)", "period τ",
+                   "reason"], rows, left=1)
+    out += ctx.table({**item, "kind": "branch_events"},
+                     f"Events of branch <b>{_e(name)}</b>, each located by Brent's method on "
+                     "the test function along the branch (1e-13 in arclength): "
+                     + "; ".join(f"{_e(k)} {v}" for k, v in
+                                 evs["type"].value_counts().items()) + ".", body)
+    return out
 
 
 def _seed(ctx: _Context, item) -> dict:
@@ -260,5 +360,6 @@ def _basin_summary(ctx: _Context, item) -> str:
 #: The renderer of each item kind.
 RENDER = {"reproduction": _reproduction, "stability_map": _stability_map, "gait": _gait,
            "eigenvalues": _eigenvalues, "decay": _decay, "animation": _animation,
-           "basin_slice": _basin_slice, "rays": _rays, "basin_summary": _basin_summary}
+           "basin_slice": _basin_slice, "rays": _rays, "basin_summary": _basin_summary,
+           "branch": _branch}
 

@@ -10,7 +10,7 @@ display; rendering by Agg), so they are safe in workers and headless jobs.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Iterable, Mapping
+from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -21,7 +21,7 @@ from matplotlib.patches import Circle, Patch, Rectangle
 
 from passivewalk.model.names import MATH_PARAM, MATH_STATE
 
-__all__ = ["save_figure", "plot_gait", "plot_eigenvalues", "plot_basin_slice",
+__all__ = ["BOUNDARY_STYLE", "save_figure", "plot_gait", "plot_eigenvalues", "plot_basin_slice",
            "plot_ray_radii", "plot_decay", "plot_stability_map", "COORD_LABELS",
            "OUTCOME_COLORS"]
 
@@ -381,6 +381,11 @@ _QUANTITY = {
 }
 
 
+#: Colour and line style of each boundary kind drawn over a stability map.
+BOUNDARY_STYLE = {"neimark_sacker": ("C3", "-"), "period_doubling": ("C1", "--"),
+                  "fold": ("k", "-."), "grazing": ("C4", ":"), "liftoff": ("C5", "-.")}
+
+
 def plot_stability_map(df: pd.DataFrame, x: str, y: str | None, stem, *,
                        quantities: Iterable[str] = ("max_abs_eigenvalue", "period",
                                                     "min_clearance"),
@@ -388,8 +393,13 @@ def plot_stability_map(df: pd.DataFrame, x: str, y: str | None, stem, *,
                        stable_col: str | None = "stable",
                        reference: Mapping[str, float] | tuple | None = None,
                        title: str | None = None, formats=DEFAULT_FORMATS, dpi: int = 150,
-                       panel_size=(4.2, 3.6)) -> list[Path]:
+                       panel_size=(4.2, 3.6),
+                       curves: Sequence[Mapping[str, Any]] = ()) -> list[Path]:
     """Heat maps of a grid study: one panel per quantity over parameters (x, y).
+
+    ``curves``: boundary curves drawn over every 2-D panel, each a mapping with
+    ``x``, ``y`` (sequences, in the panel's parameters), ``kind`` (its style:
+    :data:`BOUNDARY_STYLE`) and ``label`` (legend text).
 
     df : one row per grid point with columns x, y, the quantities, ``status_col``
     (``ok_value`` where a gait was found) and optionally ``stable_col`` (bool).
@@ -470,6 +480,12 @@ def plot_stability_map(df: pd.DataFrame, x: str, y: str | None, stem, *,
             ax.contour(xs, ys, np.nan_to_num(st, nan=0.0), levels=[0.5], colors="k",
                        linewidths=1.4)
             handles.append(Patch(facecolor="none", edgecolor="k", label="stable region"))
+        for c in curves:
+            colour, ls = BOUNDARY_STYLE.get(c.get("kind"), ("C7", "-"))
+            handles += ax.plot(c["x"], c["y"], color=colour, ls=ls, lw=1.8, zorder=4,
+                               label=c.get("label", c.get("kind")))
+            ax.set_xlim(ex[0], ex[-1])
+            ax.set_ylim(ey[0], ey[-1])
         if ref is not None and ref[0] is not None and ref[1] is not None:
             ax.plot([ref[0]], [ref[1]], marker="*", color="gold", mec="k", ms=13, ls="",
                     zorder=5)

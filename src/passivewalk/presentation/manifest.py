@@ -28,7 +28,9 @@ def report_manifest(plan: Plan, config: Mapping[str, Any], config_file: str | No
     ]
     items += [
         {"kind": "stability_map", "name": s, "image": P.figure(s, "stability"),
-         "files": [P.figure(s, "stability", "svg")], "sources": [P.STUDY.format(study=s)]}
+         "files": [P.figure(s, "stability", "svg")],
+         "sources": [P.STUDY.format(study=s)]
+         + [P.BOUNDARY.format(study=s, boundary=n) for n in plan.boundaries_of(s)]}
         for s in plan.grid_studies
     ]
     for g in plan.gaits:
@@ -53,6 +55,13 @@ def report_manifest(plan: Plan, config: Mapping[str, Any], config_file: str | No
          "files": [P.figure(r, "rays", "svg")],
          "sources": [P.RAYS.format(rays=r), P.BASIN_SUMMARY]}
         for r in plan.rays
+    ]
+    items += [
+        {"kind": "branch", "name": b, "image": P.figure(b, "bifurcation"),
+         "files": [P.figure(b, "bifurcation", "svg"), P.figure(b, "eigenpath"),
+                   P.figure(b, "eigenpath", "svg")],
+         "sources": [P.BRANCH_POINTS.format(branch=b), P.BRANCH_EVENTS.format(branch=b)]}
+        for b in plan.branches
     ]
     return {"command": command, "config_file": config_source(config, config_file),
             "config": config, "items": items}

@@ -58,6 +58,7 @@ SECTIONS = (
     ("stability", "Stability maps", ("stability_map",)),
     ("gait", "The gait", ("gait", "eigenvalues", "decay", "animation")),
     ("basins", "Basins of attraction", ("basin_summary", "basin_slice", "rays")),
+    ("branches", "Branches and stability boundaries", ("branch",)),
 )
 KINDS = tuple(k for _, _, kinds in SECTIONS for k in kinds)
 

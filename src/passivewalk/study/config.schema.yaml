@@ -49,6 +49,19 @@ properties:
     additionalProperties:
       $ref: "#/$defs/gait"
 
+  branches:
+    description: "branches of a gait along one parameter, with located events (key: the branch's name)"
+    type: object
+    propertyNames: {$ref: "#/$defs/name"}
+    additionalProperties:
+      $ref: "#/$defs/branch"
+  boundaries:
+    description: "stability boundaries continued across a grid study's box (key: the curve's name)"
+    type: object
+    propertyNames: {$ref: "#/$defs/name"}
+    additionalProperties:
+      $ref: "#/$defs/boundary"
+
 $defs:
   name:
     type: string
@@ -195,3 +208,49 @@ $defs:
         properties:
           steps: {type: integer, minimum: 1, default: 6}
           fps: {type: integer, minimum: 1, default: 15}
+  branch:
+    description: >
+      pseudo-arclength continuation of a preset's gait along one parameter
+      (passivewalk.analyses.branches.run_branch), both directions unless `to`
+    type: object
+    additionalProperties: false
+    required: [param]
+    properties:
+      description: {type: string}
+      param: {$ref: "#/$defs/param"}
+      preset: {type: string, default: coleman2001}
+      set:
+        description: "parameters changed from the preset (NAME: VALUE); the seed is continued there"
+        type: object
+        propertyNames: {$ref: "#/$defs/param"}
+        additionalProperties: {type: number}
+      to: {description: "follow only the direction toward this value, and end there", type: number}
+      max_points: {description: points per direction, type: integer, minimum: 2, default: 200}
+      ds_max: {description: largest arclength step, $ref: "#/$defs/positive", default: 0.05}
+      bounds:
+        description: "[lo, hi] of the parameter (default: its valid range)"
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number}
+  boundary:
+    description: >
+      a located boundary of kind `kind` on the branch along `param` through a grid
+      study's seed, followed across the study's other grid axis
+      (passivewalk.analyses.branches.walker_boundary), from the seed's value to both ends
+    type: object
+    additionalProperties: false
+    required: [study, kind, param]
+    properties:
+      description: {type: string}
+      study: {type: string}
+      kind:
+        enum: [fold, period_doubling, neimark_sacker, grazing, liftoff]
+        x-error:
+          enum: "unknown boundary kind {value!r}; known: {known}"
+      param: {$ref: "#/$defs/param"}
+      direction:
+        description: "side of the seed searched for the event along param (+1 / -1; default both)"
+        enum: [-1, 1]
+      count: {description: "values of the other axis (linspace over the study's box)", type: integer, minimum: 2, default: 40}
+      max_points: {description: points of the seed's branch searched for the event, type: integer, minimum: 2, default: 100}

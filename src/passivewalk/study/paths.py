@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = ["WARM", "SEED", "SPINE", "PART", "STUDY", "REPRODUCTION", "BASIN", "RAY_PART",
-           "RAYS", "BASIN_SUMMARY", "DECAY", "FIGURE", "REPORT", "LOGS", "figure", "log",
+           "RAYS", "BASIN_SUMMARY", "DECAY", "FIGURE", "REPORT", "BRANCH_POINTS", "BRANCH_EVENTS", "BOUNDARY", "LOGS", "figure", "log",
            "all_outputs"]
 
 WARM = "results/warm-cache.json"
@@ -31,6 +31,11 @@ BASIN_SUMMARY = "results/basins/summary.parquet"
 DECAY = "results/gaits/{study}_decay.parquet"
 FIGURE = "results/figures/{name}_{kind}.{fmt}"
 REPORT = "results/report.html"
+#: A branch's points and its located events (passivewalk.jobs.branch).
+BRANCH_POINTS = "results/branches/{branch}/points.parquet"
+BRANCH_EVENTS = "results/branches/{branch}/events.parquet"
+#: A boundary curve across a grid study's box (rows: located events, ``q``).
+BOUNDARY = "results/boundaries/{study}/{boundary}.parquet"
 
 #: Log of each rule (Snakemake patterns).
 LOGS = {
@@ -53,6 +58,9 @@ LOGS = {
     "decay_figure": "logs/{study}/decay_figure.log",
     "animation": "logs/{study}/animation.log",
     "report": "logs/report.log",
+    "branch": "logs/branches/{branch}.log",
+    "branch_figure": "logs/branches/{branch}_figure.log",
+    "boundary": "logs/boundaries/{study}/{boundary}.log",
 }
 
 
@@ -76,6 +84,10 @@ def all_outputs(plan: Any, report_inputs: list[str] = ()) -> list[str]:
     if plan.basins or plan.rays:
         out.append(BASIN_SUMMARY)
     out += [DECAY.format(study=g) for g in plan.gaits]
+    for b in getattr(plan, "branches", {}):
+        out += [BRANCH_POINTS.format(branch=b), BRANCH_EVENTS.format(branch=b)]
+    out += [BOUNDARY.format(study=c.study, boundary=n)
+            for n, c in getattr(plan, "boundaries", {}).items()]
     if plan.figures:
         out += [p for p in report_inputs if p not in out]
         out.append(REPORT)

@@ -6,9 +6,11 @@ the report read: every section parsed and cross-checked in one pass.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from passivewalk.study.branches import (BoundarySpec, BranchSpec, load_boundaries,
+                                        load_branches)
 from passivewalk.study.config import Study, parse_study, reproduce_studies
 from passivewalk.study.schema import check_config, schema
 from passivewalk.study.specs import (BasinSpec, GaitFigures, RaySpec, load_basins, load_gaits,
@@ -31,6 +33,14 @@ class Plan:
     rays: Mapping[str, RaySpec]
     gaits: Mapping[str, GaitFigures]
     figures: bool = True
+    #: Branches along one parameter (``branches:``) and boundary curves on the grid
+    #: maps (``boundaries:``).
+    branches: Mapping[str, BranchSpec] = field(default_factory=dict)
+    boundaries: Mapping[str, BoundarySpec] = field(default_factory=dict)
+
+    def boundaries_of(self, study: str) -> list[str]:
+        """Names of the boundary curves drawn on ``study``'s map."""
+        return [n for n, b in self.boundaries.items() if b.study == study]
 
     @property
     def grid_studies(self) -> list[str]:
@@ -52,7 +62,8 @@ def load_plan(config: Mapping[str, Any]) -> Plan:
     out = {str(name): parse_study(name, d, solver) for name, d in studies.items()}
     return Plan(out, tuple(reproduce_studies(config, out)), load_basins(config, out),
                 load_rays(config, out), load_gaits(config, out),
-                bool(config.get("figures", True)))
+                bool(config.get("figures", True)), load_branches(config),
+                load_boundaries(config, out))
 
 
 def load_studies(config: Mapping[str, Any]) -> dict[str, Study]:
