@@ -1,7 +1,8 @@
 """Regenerate .test/expected/*.csv from a fresh run of the CI study
 (studies: <study>.csv; basin slices: basin_<name>.csv, their summary:
 basin_summary.csv; ray sets: rays_<name>.csv; decay of perturbations of a
-gait: decay_<study>.csv).
+gait: decay_<study>.csv; branches: branch_<name>_points.csv and
+branch_<name>_events.csv; boundary curves: boundary_<name>.csv).
 
     python .test/make_expected.py            # runs snakemake in a temporary directory
 
@@ -42,6 +43,14 @@ def main() -> int:
             print(f"wrote {dest.relative_to(ROOT)}")
         for f in sorted((Path(tmp) / "results" / "gaits").glob("*_decay.parquet")):
             dest = to_csv(read_table(f), out / f"decay_{f.stem[:-len('_decay')]}.csv")
+            print(f"wrote {dest.relative_to(ROOT)}")
+        for d in sorted((Path(tmp) / "results" / "branches").glob("*")):
+            for part in ("points", "events"):
+                dest = to_csv(read_table(d / f"{part}.parquet"),
+                              out / f"branch_{d.name}_{part}.csv")
+                print(f"wrote {dest.relative_to(ROOT)}")
+        for f in sorted((Path(tmp) / "results" / "boundaries").glob("*/*.parquet")):
+            dest = to_csv(read_table(f), out / f"boundary_{f.stem}.csv")
             print(f"wrote {dest.relative_to(ROOT)}")
     return 0
 

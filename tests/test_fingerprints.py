@@ -29,7 +29,7 @@ TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
 
 GRID = {"warm_cache", "seed", "spine", "column", "aggregate", "reproduction"}
 FIGURES = {"stability_map", "basin_figure", "ray_figure", "eigenvalue_figure", "decay_figure",
-           "gait_figure", "animation"}
+           "gait_figure", "animation", "branch_figure"}
 
 
 def _snakemake(workdir: Path, src: Path, *args: str) -> subprocess.CompletedProcess:
@@ -93,6 +93,16 @@ def test_edit_of_the_figure_code_reruns_figures_and_report_only(touched, tmp_pat
     src = _edited_copy(tmp_path, "figures_edit", "presentation/figures.py")
     planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
     assert planned == FIGURES | {"report"}, planned
+
+
+def test_edit_of_the_branch_solver_reruns_branch_jobs_only(touched, tmp_path):
+    """solvers/branch.py: the branch and boundary jobs and what reads them (their
+    figures, the stability maps the curves are drawn on, the report); no grid job."""
+    src = _edited_copy(tmp_path, "branch_edit", "solvers/branch.py")
+    planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
+    assert planned == {"branch", "boundary", "branch_figure", "stability_map", "report"}, planned
+    assert "passivewalk.solvers.branch" not in closure("passivewalk.jobs.grid")
+    assert "passivewalk.presentation.figures" not in closure("passivewalk.jobs.branch")
 
 
 def test_without_an_edit_nothing_reruns(touched):

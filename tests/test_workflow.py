@@ -30,6 +30,7 @@ import time
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
@@ -216,6 +217,52 @@ def test_rays_summary_and_decay_match_expected(run_a):
         actual = D.read_table(res / "gaits" / f"{name}_decay.parquet")
         expected = D.read_csv(EXPECTED / f"decay_{name}.csv")
         assert D.compare_tables(actual, expected, tol=1e-9, keys=("label", "step")) == []
+
+
+def _plan():
+    return SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text()))
+
+
+def test_branches_and_boundaries_match_expected(run_a):
+    plan = _plan()
+    assert plan.branches and plan.boundaries
+    for name in plan.branches:
+        for part, path in (("points", P.BRANCH_POINTS), ("events", P.BRANCH_EVENTS)):
+            actual = D.read_table(run_a / path.format(branch=name))
+            expected = D.read_csv(EXPECTED / f"branch_{name}_{part}.csv")
+            assert D.compare_tables(actual, expected, tol=1e-9,
+                                    keys=("branch_id", "arclength", "type")) == [], part
+    for name, b in plan.boundaries.items():
+        actual = D.read_table(run_a / P.BOUNDARY.format(study=b.study, boundary=name))
+        expected = D.read_csv(EXPECTED / f"boundary_{name}.csv")
+        assert D.compare_tables(actual, expected, tol=1e-9, keys=("half", "status", "q")) == []
+
+
+def test_grid_points_lie_on_the_correct_side_of_the_boundary(run_a):
+    """The CI grid and the Neimark-Sacker curve W_ns(alpha) agree: a gait of the grid
+    with W above the curve (at its alpha) is stable, below it unstable (max|lambda| > 1
+    or a scuff) -- no other boundary crosses the tiny box between its W values."""
+    plan = _plan()
+    [(name, b)] = [(n, b) for n, b in plan.boundaries.items() if b.kind == "neimark_sacker"]
+    curve = D.read_table(run_a / P.BOUNDARY.format(study=b.study, boundary=name)).to_pandas()
+    ok = curve[curve["status"] == "ok"].sort_values("q")
+    assert len(ok) >= 3 and (ok["located"]).all()
+    # every located point is a critical gait: a complex pair on the unit circle
+    assert np.allclose(np.hypot(ok["eigenvalue_re"], ok["eigenvalue_im"]), 1.0, atol=1e-6)
+    assert ((ok["angle"] > 0) & (ok["angle"] < np.pi)).all()
+    grid = D.read_table(run_a / P.STUDY.format(study=b.study)).to_pandas()
+    g = grid[(grid["status"] == "ok") & grid[b.q].between(ok["q"].min(), ok["q"].max())]
+    assert len(g) >= 4
+    checked = 0
+    for r in g.itertuples(index=False):
+        w_ns = float(np.interp(getattr(r, b.q), ok["q"], ok["value"]))
+        above = getattr(r, b.param) > w_ns
+        assert bool(r.stable) == above, (getattr(r, b.q), getattr(r, b.param), w_ns)
+        assert (r.max_abs_eigenvalue < 1) == above or r.min_clearance <= 0
+        checked += 1
+    assert checked >= 4
+    # the lost half says why
+    assert curve.loc[curve["status"] == "lost", "reason"].str.len().gt(0).all()
 
 
 def test_ray_batches_and_summary(run_a):
@@ -534,6 +581,11 @@ BAD_CONFIGS = {
     "rays of no study": (lambda c: c["rays"]["paper_rays_tiny"].update(study="papr"),
                          "'papr' is not a study"),
     "figures of no study": (lambda c: c["gaits"].update(papr={}), "'papr' is not a study"),
+    "branch of an unknown parameter": (
+        lambda c: c["branches"]["W_tiny"].update(param="Wx"),
+        "branches.W_tiny.param: unknown parameter 'Wx'"),
+    "boundary on no grid axis": (lambda c: c["boundaries"]["tiny_ns"].update(param="R1"),
+                                 "boundaries.tiny_ns.param: 'R1' is not an axis"),
     "reserved basin name": (lambda c: c["basins"].update(summary=c["basins"]["paper_tiny"]),
                             "'summary' is reserved"),
 }
