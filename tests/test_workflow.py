@@ -93,6 +93,8 @@ def _figures(workdir: Path) -> list[Path]:
     out += [P.figure(n, k, x) for n in _gaits() for k in ("gait", "eigenvalues", "decay")
             for x in ("png", "svg")]
     out += [P.figure(n, "walker", "gif") for n in _gaits()]
+    out += [P.figure(n, k, x) for n in _plan().branches for k in ("bifurcation", "eigenpath")
+            for x in ("png", "svg")]
     out = [workdir / o for o in out]
     return out
 
@@ -342,6 +344,8 @@ def test_report(run_a, tmp_path, monkeypatch):
     for needle in ("Table 1.", "Figure 1.", "Stability map of study", "Fig. 2",
                    "Eigenvalues of the step map", "Decay of perturbations", "walking",
                    "Basin slice", "Basin radii", "Converged", "Median", "Provenance",
+                   "Branches and stability boundaries", "Events of branch", "Neimark–Sacker",
+                   "Curves: the stability boundaries",
                    "Tolerances", "newton_tol", "config sha256", "command", "snakemake",
                    "sha256", "git"):
         assert needle in text, needle
@@ -350,9 +354,13 @@ def test_report(run_a, tmp_path, monkeypatch):
     assert run["package_version"] and run["code_hash"] and "git_commit" in run
     assert "git_dirty" in run and len(run["config_hash"]) == 64
     images = [it["image"] for it in man["manifest"]["items"] if "image" in it]
+    # a branch item shows two figures: the diagram and the eigenvalues' path
+    images += [it["files"][1] for it in man["manifest"]["items"] if it["kind"] == "branch"]
     assert text.count("<img ") == len(images) == len([f for f in _figures(run_a)
                                                        if f.suffix in (".png", ".gif")])
-    assert text.count("<figcaption>") == len(man["manifest"]["items"])
+    n_branches = sum(it["kind"] == "branch" for it in man["manifest"]["items"])
+    # ... and the table of its events: three captions
+    assert text.count("<figcaption>") == len(man["manifest"]["items"]) + 2 * n_branches
     srcs = {s for it in man["manifest"]["items"] for s in it["sources"]}
     assert srcs <= set(man["files"])                 # every source in the files table
     for f in man["files"].values():

@@ -148,13 +148,12 @@ def _branch(ctx: _Context, item) -> str:
                                                       for k, v in first.items()) + "."
               if first else "") + lost)
     out = ctx.figure(item, cap)
-    if len(pts):
-        out += ctx.figure({**item, "kind": "eigenpath", "image": item["files"][1],
-                           "sources": []},
-                          f"The leading eigenvalues of branch <b>{_e(name)}</b> (period-1 "
-                          f"branch) in the complex plane, coloured by {_sym(param)}, with the "
-                          "unit circle; marked: the critical eigenvalues of its located "
-                          "events.")
+    out += ctx.figure({**item, "kind": "eigenpath", "image": item["files"][1], "sources": []},
+                      f"The leading eigenvalues of branch <b>{_e(name)}</b> (period-1 "
+                      f"branch) in the complex plane, coloured by {_sym(param)}, with the "
+                      "unit circle; marked: the critical eigenvalues of its located events."
+                      if len(pts) else f"No eigenvalues: branch <b>{_e(name)}</b> has no "
+                      "points.")
     rows = [[str(e.type), int(e.branch_id), f"{e.value:.10g}" if np.isfinite(e.value) else "–",
              f"{np.hypot(e.eigenvalue_re, e.eigenvalue_im):.6f}"
              if np.isfinite(e.eigenvalue_re) else "–",
