@@ -591,7 +591,7 @@ BAD_CONFIGS = {
     "figures of no study": (lambda c: c["gaits"].update(papr={}), "'papr' is not a study"),
     "branch of an unknown parameter": (
         lambda c: c["branches"]["W_tiny"].update(param="Wx"),
-        "branches.W_tiny.param: unknown parameter 'Wx'"),
+        "'Wx' is not one of"),
     "boundary on no grid axis": (lambda c: c["boundaries"]["tiny_ns"].update(param="R1"),
                                  "boundaries.tiny_ns.param: 'R1' is not an axis"),
     "reserved basin name": (lambda c: c["basins"].update(summary=c["basins"]["paper_tiny"]),

@@ -2,33 +2,9 @@
 # their figures) and boundary curves across grid studies' boxes (drawn over the
 # stability maps: report.smk's stability_map takes them as input).
 
-BRANCHES, BOUNDARIES = PLAN.branches, PLAN.boundaries
-
-
 wildcard_constraints:
     branch="[A-Za-z][A-Za-z0-9_-]*",
     boundary="[A-Za-z][A-Za-z0-9_-]*",
-
-
-def branch_spec(wildcards):
-    return BRANCHES[wildcards.branch].to_dict()
-
-
-def boundary_spec(wildcards):
-    b = BOUNDARIES[wildcards.boundary]
-    if b.study != wildcards.study:
-        raise WorkflowError(f"boundary {b.name} belongs to study {b.study}, not {wildcards.study}")
-    return b.to_dict()
-
-
-def boundary_study_spec(wildcards):
-    return STUDIES[BOUNDARIES[wildcards.boundary].study].to_dict()
-
-
-def study_boundaries(wildcards):
-    """The boundary curves drawn on a study's stability map."""
-    return [P.BOUNDARY.format(study=wildcards.study, boundary=n)
-            for n in PLAN.boundaries_of(wildcards.study)]
 
 
 rule branch:

@@ -114,6 +114,31 @@ def _command():
     return command
 
 
+# Branches and boundary curves (workflow/rules/branch.smk).
+BRANCHES, BOUNDARIES = PLAN.branches, PLAN.boundaries
+
+
+def branch_spec(wildcards):
+    return BRANCHES[wildcards.branch].to_dict()
+
+
+def boundary_spec(wildcards):
+    b = BOUNDARIES[wildcards.boundary]
+    if b.study != wildcards.study:
+        raise WorkflowError(f"boundary {b.name} belongs to study {b.study}, not {wildcards.study}")
+    return b.to_dict()
+
+
+def boundary_study_spec(wildcards):
+    return STUDIES[BOUNDARIES[wildcards.boundary].study].to_dict()
+
+
+def study_boundaries(wildcards):
+    """The boundary curves drawn on a study's stability map."""
+    return [P.BOUNDARY.format(study=wildcards.study, boundary=n)
+            for n in PLAN.boundaries_of(wildcards.study)]
+
+
 REPORT_MANIFEST = report_manifest(PLAN, config, CONFIG_FILE, _command())
 # Every file the report shows or cites (its inputs), once each, in order.
 REPORT_INPUTS = manifest_files(REPORT_MANIFEST)
