@@ -68,7 +68,7 @@ def main() -> None:
     ap.add_argument("--profile", action="store_true", help="compile time per kernel")
     ap.add_argument("--top", type=int, default=20)
     args = ap.parse_args()
-    cmd = [sys.executable, "-m", "passivewalk.cli", *args.command.split()]
+    cmd = [sys.executable, "-m", "passivewalk", *args.command.split()]
     out: dict = {"command": "passivewalk " + args.command, "load_average": os.getloadavg()}
     with tempfile.TemporaryDirectory() as cache:
         out["cold"] = _run(cmd, cache)

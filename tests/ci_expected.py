@@ -11,12 +11,16 @@ from passivewalk.study import paths as P
 from passivewalk.study.dataset import DETERMINISTIC_EXCLUDE, read_csv, read_table
 
 EXPECTED = Path(__file__).resolve().parents[1] / ".test" / "expected"
+#: Branch and boundary tables: their test-function columns vanish at located events
+#: (rounding noise there), so floats agree to 1e-9 absolute or relative.
+LOOSE = {"*": G.Tolerance(rel=1e-9, abs=1e-9, why="test functions are 0 at events")}
 #: Wall-clock columns of the optimisation records (not reproducible).
 OPT_TIMING = (*DETERMINISTIC_EXCLUDE, "elapsed_s")
 
 
 def expected_pairs(plan, studies=None):
-    """(result path relative to the run directory, expected CSV, row keys) of a plan."""
+    """(result path relative to the run directory, expected CSV, row keys[, tolerances]) of a
+    plan."""
     out = [(P.STUDY.format(study=s), EXPECTED / f"{s}.csv", ("study", "col", "row"))
            for s in (plan.studies if studies is None else studies)]
     if studies is not None:
@@ -30,16 +34,22 @@ def expected_pairs(plan, studies=None):
             for g in plan.gaits]
     out += [(P.OPT_HISTORY.format(opt=o), EXPECTED / f"opt_{o}.csv", ("start_id", "evaluation"))
             for o in plan.optimize]
+    out += [(path.format(branch=b), EXPECTED / f"branch_{b}_{part}.csv",
+             ("branch_id", "arclength", "type"), LOOSE)
+            for b in plan.branches
+            for part, path in (("points", P.BRANCH_POINTS), ("events", P.BRANCH_EVENTS))]
+    out += [(P.BOUNDARY.format(study=c.study, boundary=n), EXPECTED / f"boundary_{n}.csv",
+             ("half", "status", "q"), LOOSE) for n, c in plan.boundaries.items()]
     return out
 
 
 def mismatches(run_dir: Path, plan, studies=None) -> list[str]:
     """Every difference between a run's results and the expected rows ([] if none)."""
     problems = []
-    for rel, csv, keys in expected_pairs(plan, studies):
+    for rel, csv, keys, *tol in expected_pairs(plan, studies):
         problems += [f"{rel}: {m}" for m in
                      G.compare_golden(read_table(Path(run_dir) / rel), read_csv(csv), keys=keys,
-                                      exclude=OPT_TIMING)]
+                                      exclude=OPT_TIMING, tolerances=tol[0] if tol else G.TOLERANCES)]
     return problems
 
 

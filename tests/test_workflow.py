@@ -104,6 +104,8 @@ def _figures(workdir: Path) -> list[Path]:
     out += [P.opt_figure(n, k, x) for n in _optimizations() for k in P.OPT_FIGURES
             for x in ("png", "svg")]
     out += [P.opt_figure(n, P.OPT_ANIMATION, "gif") for n in _optimizations()]
+    out += [P.figure(n, k, x) for n in _plan().branches for k in ("bifurcation", "eigenpath")
+            for x in ("png", "svg")]
     out = [workdir / o for o in out]
     return out
 
@@ -224,6 +226,45 @@ def test_basin_slice(run_a):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def _plan():
+    return SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text()))
+
+
+def test_branches_and_boundaries_match_expected(run_a):
+    """Branch points and events, boundary curves: part of the one comparison with
+    .test/expected (tests/ci_expected.py)."""
+    plan = _plan()
+    assert plan.branches and plan.boundaries
+    assert mismatches(run_a, plan) == []
+
+
+def test_grid_points_lie_on_the_correct_side_of_the_boundary(run_a):
+    """The CI grid and the Neimark-Sacker curve W_ns(alpha) agree: a gait of the grid
+    with W above the curve (at its alpha) is stable, below it unstable (max|lambda| > 1
+    or a scuff) -- no other boundary crosses the tiny box between its W values."""
+    plan = _plan()
+    [(name, b)] = [(n, b) for n, b in plan.boundaries.items() if b.kind == "neimark_sacker"]
+    curve = D.read_table(run_a / P.BOUNDARY.format(study=b.study, boundary=name)).to_pandas()
+    ok = curve[curve["status"] == "ok"].sort_values("q")
+    assert len(ok) >= 3 and (ok["located"]).all()
+    # every located point is a critical gait: a complex pair on the unit circle
+    assert np.allclose(np.hypot(ok["eigenvalue_re"], ok["eigenvalue_im"]), 1.0, atol=1e-6)
+    assert ((ok["angle"] > 0) & (ok["angle"] < np.pi)).all()
+    grid = D.read_table(run_a / P.STUDY.format(study=b.study)).to_pandas()
+    g = grid[(grid["status"] == "ok") & grid[b.q].between(ok["q"].min(), ok["q"].max())]
+    assert len(g) >= 4
+    checked = 0
+    for r in g.itertuples(index=False):
+        w_ns = float(np.interp(getattr(r, b.q), ok["q"], ok["value"]))
+        above = getattr(r, b.param) > w_ns
+        assert bool(r.stable) == above, (getattr(r, b.q), getattr(r, b.param), w_ns)
+        assert (r.max_abs_eigenvalue < 1) == above or r.min_clearance <= 0
+        checked += 1
+    assert checked >= 4
+    # the lost half says why
+    assert curve.loc[curve["status"] == "lost", "reason"].str.len().gt(0).all()
+
+
 def test_ray_batches_and_summary(run_a):
     res = run_a / "results" / "basins"
     for name, spec in _rays().items():
@@ -301,6 +342,8 @@ def test_report(run_a, tmp_path, monkeypatch):
     for needle in ("Table 1.", "Figure 1.", "Stability map of study", "Fig. 2",
                    "Eigenvalues of the step map", "Decay of perturbations", "walking",
                    "Basin slice", "Basin radii", "Converged", "Median", "Provenance",
+                   "Branches and stability boundaries", "Events of branch", "Neimark–Sacker",
+                   "Curves: the stability boundaries",
                    "Tolerances", "newton_tol", "config sha256", "command", "snakemake",
                    "sha256", "git"):
         assert needle in text, needle
@@ -309,9 +352,13 @@ def test_report(run_a, tmp_path, monkeypatch):
     assert run["package_version"] and run["code_hash"] and "git_commit" in run
     assert "git_dirty" in run and len(run["config_hash"]) == 64
     images = [it["image"] for it in man["manifest"]["items"] if "image" in it]
+    # a branch item shows two figures: the diagram and the eigenvalues' path
+    images += [it["files"][1] for it in man["manifest"]["items"] if it["kind"] == "branch"]
     assert text.count("<img ") == len(images) == len([f for f in _figures(run_a)
                                                        if f.suffix in (".png", ".gif")])
-    assert text.count("<figcaption>") == len(man["manifest"]["items"])
+    n_branches = sum(it["kind"] == "branch" for it in man["manifest"]["items"])
+    # ... and the table of its events: three captions
+    assert text.count("<figcaption>") == len(man["manifest"]["items"]) + 2 * n_branches
     srcs = {s for it in man["manifest"]["items"] for s in it["sources"]}
     assert srcs <= set(man["files"])                 # every source in the files table
     for f in man["files"].values():
@@ -554,6 +601,11 @@ BAD_CONFIGS = {
     "rays of no study": (lambda c: c["rays"]["paper_rays_tiny"].update(study="papr"),
                          "'papr' is not a study"),
     "figures of no study": (lambda c: c["gaits"].update(papr={}), "'papr' is not a study"),
+    "branch of an unknown parameter": (
+        lambda c: c["branches"]["W_tiny"].update(param="Wx"),
+        "'Wx' is not one of"),
+    "boundary on no grid axis": (lambda c: c["boundaries"]["tiny_ns"].update(param="R1"),
+                                 "boundaries.tiny_ns.param: 'R1' is not an axis"),
     "reserved basin name": (lambda c: c["basins"].update(summary=c["basins"]["paper_tiny"]),
                             "'summary' is reserved"),
 }

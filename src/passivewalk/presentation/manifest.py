@@ -28,7 +28,9 @@ def report_manifest(plan: Plan, config: Mapping[str, Any], config_file: str | No
     ]
     items += [
         {"kind": "stability_map", "name": s, "image": P.figure(s, "stability"),
-         "files": [P.figure(s, "stability", "svg")], "sources": [P.STUDY.format(study=s)]}
+         "files": [P.figure(s, "stability", "svg")],
+         "sources": [P.STUDY.format(study=s)]
+         + [P.BOUNDARY.format(study=s, boundary=n) for n in plan.boundaries_of(s)]}
         for s in plan.grid_studies
     ]
     for g in plan.gaits:
@@ -66,6 +68,13 @@ def report_manifest(plan: Plan, config: Mapping[str, Any], config_file: str | No
         items.append({"kind": "opt_animation", "name": o,
                       "image": P.opt_figure(o, P.OPT_ANIMATION, "gif"), "files": [],
                       "sources": [opt]})
+    items += [
+        {"kind": "branch", "name": b, "image": P.figure(b, "bifurcation"),
+         "files": [P.figure(b, "bifurcation", "svg"), P.figure(b, "eigenpath"),
+                   P.figure(b, "eigenpath", "svg")],
+         "sources": [P.BRANCH_POINTS.format(branch=b), P.BRANCH_EVENTS.format(branch=b)]}
+        for b in plan.branches
+    ]
     return {"command": command, "config_file": config_source(config, config_file),
             "config": config, "items": items}
 

@@ -61,6 +61,7 @@ SECTIONS = (
     ("basins", "Basins of attraction", ("basin_summary", "basin_slice", "rays")),
     ("optimisation", "Gait optimisation",
      ("opt_history", "opt_table", "opt_gait", "opt_eigenvalues", "opt_animation")),
+    ("branches", "Branches and stability boundaries", ("branch",)),
 )
 KINDS = tuple(k for _, _, kinds in SECTIONS for k in kinds)
 

@@ -158,7 +158,11 @@ def _step_core_dense(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x
         return st, 0
     y_ev = np.empty(N_STATE)
     f_ev = np.empty(N_STATE)
-    st, nrec = I.stance(x0.copy(), p, 0, rtol, atol, t_max, max_steps, hip_min, np.inf,
+    # mode 0 as a run-time int64, not a literal: numba then reuses the one
+    # compiled ``stance`` (and its callees) of the Jacobian step instead of
+    # compiling a second, literal-0 specialisation (~5 s CPU on a cold start).
+    mode = np.int64(0)
+    st, nrec = I.stance(x0.copy(), p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
                         y_ev, f_ev, info, rec_t, rec_y, rec_F, allow_scuff)
     info[INFO_HIP] = hip_height(y_ev, p)
     if st != I.STATUS_OK:

@@ -15,7 +15,8 @@ from typing import Any
 
 __all__ = ["WARM", "SEED", "SPINE", "PART", "STUDY", "REPRODUCTION", "BASIN", "RAY_PART",
            "RAYS", "BASIN_SUMMARY", "DECAY", "FIGURE", "REPORT", "OPT_START",
-           "OPT_HISTORY", "OPT_OPTIMUM", "OPT_FIGURE", "OPT_FIGURES", "OPT_ANIMATION", "LOGS",
+           "OPT_HISTORY", "OPT_OPTIMUM", "OPT_FIGURE", "OPT_FIGURES", "OPT_ANIMATION",
+           "BRANCH_POINTS", "BRANCH_EVENTS", "BOUNDARY", "LOGS",
            "figure", "opt_figure", "log",
            "all_outputs"]
 
@@ -42,6 +43,11 @@ OPT_OPTIMUM = "results/optimize/{opt}/optimum.json"
 OPT_FIGURE = "results/figures/optimize/{opt}_{kind}.{fmt}"
 OPT_FIGURES = ("opt_history", "opt_gait", "opt_eigenvalues")
 OPT_ANIMATION = "opt_walker"
+#: A branch's points and its located events (passivewalk.jobs.branch).
+BRANCH_POINTS = "results/branches/{branch}/points.parquet"
+BRANCH_EVENTS = "results/branches/{branch}/events.parquet"
+#: A boundary curve across a grid study's box (rows: located events, ``q``).
+BOUNDARY = "results/boundaries/{study}/{boundary}.parquet"
 
 #: Log of each rule (Snakemake patterns).
 LOGS = {
@@ -67,6 +73,9 @@ LOGS = {
     "optimize_start": "logs/optimize/{opt}/start={start}.log",
     "optimize_finish": "logs/optimize/{opt}/finish.log",
     "optimize_figures": "logs/optimize/{opt}/figures.log",
+    "branch": "logs/branches/{branch}.log",
+    "branch_figure": "logs/branches/{branch}_figure.log",
+    "boundary": "logs/boundaries/{study}/{boundary}.log",
 }
 
 
@@ -97,6 +106,10 @@ def all_outputs(plan: Any, report_inputs: list[str] = ()) -> list[str]:
     out += [DECAY.format(study=g) for g in plan.gaits]
     for o in getattr(plan, "optimize", {}):
         out += [OPT_HISTORY.format(opt=o), OPT_OPTIMUM.format(opt=o)]
+    for b in getattr(plan, "branches", {}):
+        out += [BRANCH_POINTS.format(branch=b), BRANCH_EVENTS.format(branch=b)]
+    out += [BOUNDARY.format(study=c.study, boundary=n)
+            for n, c in getattr(plan, "boundaries", {}).items()]
     if plan.figures:
         out += [p for p in report_inputs if p not in out]
         out.append(REPORT)

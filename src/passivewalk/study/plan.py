@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from passivewalk.study.branches import (BoundarySpec, BranchSpec, load_boundaries,
+                                        load_branches)
 from passivewalk.study.config import Study, parse_study, reproduce_studies
 from passivewalk.study.schema import check_config, schema
 from passivewalk.study.specs import (BasinSpec, GaitFigures, RaySpec, load_basins, load_gaits,
@@ -33,6 +35,14 @@ class Plan:
     gaits: Mapping[str, GaitFigures]
     figures: bool = True
     optimize: Mapping[str, OptimizeSpec] = field(default_factory=dict)
+    #: Branches along one parameter (``branches:``) and boundary curves on the grid
+    #: maps (``boundaries:``).
+    branches: Mapping[str, BranchSpec] = field(default_factory=dict)
+    boundaries: Mapping[str, BoundarySpec] = field(default_factory=dict)
+
+    def boundaries_of(self, study: str) -> list[str]:
+        """Names of the boundary curves drawn on ``study``'s map."""
+        return [n for n, b in self.boundaries.items() if b.study == study]
 
     @property
     def grid_studies(self) -> list[str]:
@@ -54,7 +64,8 @@ def load_plan(config: Mapping[str, Any]) -> Plan:
     out = {str(name): parse_study(name, d, solver) for name, d in studies.items()}
     return Plan(out, tuple(reproduce_studies(config, out)), load_basins(config, out),
                 load_rays(config, out), load_gaits(config, out),
-                bool(config.get("figures", True)), optimize=load_optimizations(config))
+                bool(config.get("figures", True)), optimize=load_optimizations(config),
+                branches=load_branches(config), boundaries=load_boundaries(config, out))
 
 
 def load_studies(config: Mapping[str, Any]) -> dict[str, Study]:
