@@ -6,6 +6,7 @@ max_steps).  The number of cases run is printed in the terminal summary.
 """
 
 import math
+import re
 import warnings
 
 import numpy as np
@@ -51,10 +52,12 @@ def _expected_problem(d):
         return "alpha"
     if d["W"] < 0:
         return "W"
-    if not 0 <= d["R1"] < 1:
+    if d["R1"] < 0:
         return "R1"
-    if d["R2"] != 0:
+    if d["R2"] < 0:
         return "R2"
+    if not d["R1"] + d["R2"] < 1:          # the foot stays below the hip
+        return "R1, R2"
     I = np.array([[d["Ixx"], d["Ixy"], d["Ixz"]], [d["Ixy"], d["Iyy"], d["Iyz"]],
                   [d["Ixz"], d["Iyz"], d["Izz"]]])
     with np.errstate(all="ignore"):
@@ -80,7 +83,7 @@ def _expected_problem(d):
 def test_expected_problem_rules_on_known_cases():
     assert _expected_problem(BASE) is None                       # the paper's (warns)
     assert _expected_problem({**BASE, "W": -0.1}) == "W"
-    assert _expected_problem({**BASE, "R1": 1.0}) == "R1"
+    assert _expected_problem({**BASE, "R1": 1.0}) == "R1, R2"
     assert _expected_problem({**BASE, "Iyy": -0.1}) == "inertia"
     assert _expected_problem({**BASE, "Iyy": 0.01}) == "inertia"    # triangle broken
     assert _expected_problem({**BASE, "Ixx": math.nan}) == "Ixx"
@@ -92,8 +95,9 @@ def test_expected_problem_rules_on_known_cases():
 BOUNDARY = [
     ({"alpha": 1.2}, None), ({"alpha": -1.5}, None), ({"alpha": math.pi / 2}, "alpha"),
     ({"alpha": -math.pi / 2}, "alpha"), ({"W": 0.0}, None), ({"W": -1e-12}, "W"),
-    ({"R1": 0.0}, None), ({"R1": 0.999}, None), ({"R1": 1.0}, "R1"), ({"R1": -1e-12}, "R1"),
-    ({"R2": 1e-9}, "R2"),
+    ({"R1": 0.0}, None), ({"R1": 0.999}, None), ({"R1": 1.0}, "R1, R2"), ({"R1": -1e-12}, "R1"),
+    ({"R2": 1e-9}, None), ({"R2": -1e-12}, "R2"), ({"R1": 0.0, "R2": 0.0}, None),
+    ({"R1": 0.5, "R2": 0.5}, "R1, R2"), ({"R1": 0.0, "R2": 0.3}, None),
     ({"Ixx": 0.0, "Iyy": 0.0, "Izz": 0.0, "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}, "inertia"),
     ({"Ixx": 0.1, "Iyy": 0.1, "Izz": 0.0, "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}, "inertia"),
     ({"Ixx": 0.1, "Iyy": 0.1, "Izz": 0.2, "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}, None),  # I3 = I1+I2
@@ -116,7 +120,7 @@ def test_boundary_parameters_are_accepted_iff_valid(changes, expected):
         if expected == "inertia":
             assert "inertia" in str(exc) or "principal moments" in str(exc)
         else:
-            assert f"parameter {expected}:" in str(exc), str(exc)
+            assert re.search(rf"parameters? {re.escape(expected)}:", str(exc)), str(exc)
     else:
         assert expected is None, f"invalid {changes} accepted ({expected})"
 
@@ -145,7 +149,7 @@ def test_random_parameters_are_accepted_iff_valid(changes):
         if expected == "inertia":
             assert "inertia" in msg or "principal moments" in msg, msg
         elif expected != "?":
-            assert f"parameter {expected}:" in msg, (expected, msg)
+            assert re.search(rf"parameters? {re.escape(expected)}:", msg), (expected, msg)
     else:
         assert expected in (None, "?"), f"invalid parameters {changes} accepted ({expected})"
 
