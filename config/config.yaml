@@ -134,14 +134,14 @@ boundaries:          # located boundaries followed across a grid study's box, dr
     kind: period_doubling
     param: R1
     direction: 1
-    count: 41
+    count: 21        # alpha values (every other grid value's worth: ~45 s)
   alpha_R1_grazing:
     description: the mid-swing scuff above the paper's R1, across alpha
     study: alpha_R1
     kind: grazing
     param: R1
     direction: 1
-    count: 41
+    count: 21        # alpha values (every other grid value's worth: ~45 s)
 
 reproduce: [paper]   # compared with the published q*, period and max|lambda|
 figures: true        # figures, the animation and results/report.html (false: data only)

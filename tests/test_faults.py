@@ -206,9 +206,10 @@ EDITS = {
             st.just(1.5), st.just("3"), st.none(), st.booleans()))),
     ("studies", "tiny", "grid", 0, "start"): (
         _ok_float(-0.5, 0.07), _either(_ok_float(0.08, 10), _notnum)),  # stop is 0.074
+    # W only: the CI config's boundary curve tiny_ns is continued along tiny's W axis
     ("studies", "tiny", "grid", 1, "param"): (
-        st.sampled_from(["Xcm", "Ycm", "Zcm", "R1"]),
-        st.one_of(st.sampled_from(["beta", "", "w"]), st.integers(), st.none())),
+        st.just("W"),
+        st.one_of(st.sampled_from(["beta", "", "w", "Xcm", "R1"]), st.integers(), st.none())),
     ("studies", "tiny", "grid", 1, "stop"): (
         _ok_float(0.43, 0.9), _either(_ok_float(-5, 0.2), _notnum)),      # start is 0.24
     ("studies", "tiny", "extra"): (None, _any),

@@ -660,7 +660,9 @@ def captions(run_a):
 
 
 def _one(captions, start):
-    hits = [c for c in captions if c.startswith(start)]
+    # captions are numbered: "Figure 3. Stability map of study ..."
+    hits = [re.sub(r"^(Figure|Table) \d+\. ", "", c) for c in captions]
+    hits = [c for c in hits if c.startswith(start)]
     assert hits, f"no caption starting {start!r}"
     return hits
 

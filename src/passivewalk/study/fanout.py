@@ -222,7 +222,8 @@ def aggregate_records(study: Study, parts: Sequence[tuple[int, Sequence[Mapping]
 
 def warm_cache() -> dict[str, Any]:
     """Compile (or load from numba's on-disk cache) every kernel the studies use:
-    step map, exact Jacobian, batch step map, a fixed point and a continuation."""
+    step map, exact Jacobian, batch step map, a fixed point with its located contact
+    loads, and a continuation."""
     t0 = time.perf_counter()
     pre = get_preset("coleman2001")
     w = Walker(pre.params, Options())
@@ -230,7 +231,7 @@ def warm_cache() -> dict[str, Any]:
     w.step(x)
     w.step_jacobian(x)
     w.step_many(np.vstack([x, x]), threads=1)
-    fp = find_fixed_point(w, x)
+    fp = find_fixed_point(w, x, metrics=True)      # + the located contact loads' kernels
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
         p1 = pre.params.replace(alpha=pre.params.alpha + 1e-3)
