@@ -88,18 +88,24 @@ def _toy_map(P, dP):
     return Toy
 
 
+def _crossing_map(x, c):
+    """Fixed point x0 = c on a straight branch; eigenvalue 1 + 0.4 (c - 0.5) crosses +1
+    at c = 0.5 (the other seven are 0.5)."""
+    y = 0.5 * x.copy()
+    y[0] = x[0] + (x[0] - c) * 0.4 * (c - 0.5)
+    return y
+
+
+def _crossing_jacobian(x, c):
+    J = 0.5 * np.eye(8)
+    J[0, 0] = 1 + 0.4 * (c - 0.5)
+    return J
+
+
 def test_eigenvalue_crossing_plus_one_stops_the_continuation():
     """Fixed point x0 = c on a straight branch (the secant predicts it exactly, so only the
     det(J - I) guard can notice) whose eigenvalue 1 + 0.4 (c - 0.5) crosses +1 at c = 0.5."""
-    def P(x, c):
-        y = 0.5 * x.copy()
-        y[0] = x[0] + (x[0] - c) * 0.4 * (c - 0.5)
-        return y
-
-    def dP(x, c):
-        J = 0.5 * np.eye(8)
-        J[0, 0] = 1 + 0.4 * (c - 0.5)
-        return J
+    P, dP = _crossing_map, _crossing_jacobian
     P0 = get_preset("coleman2001").params
     res = continue_gait(_toy_map(P, dP), P0.replace(alpha=0.01), np.zeros(8),
                         P0.replace(alpha=0.09), max_rel_step=0.1)
@@ -223,15 +229,7 @@ def test_fold_end_carries_the_last_gait_and_the_failure():
 
 
 def test_crossing_end_fields_and_reached_reason():
-    def P(x, c):
-        y = 0.5 * x.copy()
-        y[0] = x[0] + (x[0] - c) * 0.4 * (c - 0.5)
-        return y
-
-    def dP(x, c):
-        J = 0.5 * np.eye(8)
-        J[0, 0] = 1 + 0.4 * (c - 0.5)
-        return J
+    P, dP = _crossing_map, _crossing_jacobian
     P0 = get_preset("coleman2001").params
     p0, p1 = P0.replace(alpha=0.01), P0.replace(alpha=0.09)
     res = continue_gait(_toy_map(P, dP), p0, np.zeros(8), p1, max_rel_step=0.1)
