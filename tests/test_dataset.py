@@ -41,7 +41,7 @@ def test_columns_cover_the_issue():
                                                           if n.startswith(f"eig_{part}_")]
     assert len(set(names)) == len(names)
     assert "study" not in D.column_names(partitioned=True)
-    assert "col" not in D.column_names(partitioned=True)
+    assert "col" in D.column_names(partitioned=True)    # a job holds several columns
     schema = D.arrow_schema()
     assert schema.field("alpha").metadata[b"unit"] == b"rad"
     assert all(f.metadata.get(b"description") for f in schema)
@@ -61,18 +61,19 @@ def test_nan_becomes_null_and_unknown_keys_fail():
 
 def test_atomic_write_roundtrip_and_stale_temp_removed(tmp_path):
     path = D.part_path(tmp_path / "dataset", "s", 3)
-    assert path.as_posix().endswith("study=s/col=3/part-0.parquet")
+    assert path.as_posix().endswith("study=s/part-3.parquet")
     path.parent.mkdir(parents=True)
-    stale = path.parent / ".part-0.parquet.12345.tmp"
+    stale = path.parent / ".part-3.parquet.12345.tmp"
     stale.write_bytes(b"half a file")
-    t = D.records_to_table([_record(3, j) for j in range(4)], {"study": "s", "col": 3},
-                           partitioned=True)
+    t = D.records_to_table([_record(c, j) for c in (3, 7) for j in range(4)],
+                           {"study": "s", "cols": [3, 7]}, partitioned=True)
     D.write_table_atomic(t, path)
     assert not stale.exists()
     back = D.read_table(path)
     assert back.equals(t)
-    assert D.read_metadata(path)["col"] == 3
-    assert sorted(p.name for p in path.parent.iterdir()) == ["part-0.parquet"]
+    assert D.read_metadata(path)["cols"] == [3, 7]
+    assert "study" not in back.schema.names and "col" in back.schema.names
+    assert sorted(p.name for p in path.parent.iterdir()) == ["part-3.parquet"]
 
 
 def test_part_path_never_float(tmp_path):
@@ -134,15 +135,15 @@ def test_killed_writer_leaves_no_partial_parquet(tmp_path):
 
 def test_open_dataset_partition_types(tmp_path):
     root = tmp_path / "dataset"
-    for col in range(2):
-        recs = [_record(col, j) for j in range(3)]
-        D.write_table_atomic(D.records_to_table(recs, {"col": col}, partitioned=True),
-                             D.part_path(root, "s", col))
+    for job in range(2):                   # job 0: columns 0 and 2, job 1: column 1
+        recs = [_record(col, j) for col in (job, job + 2)[:2 - job] for j in range(3)]
+        D.write_table_atomic(D.records_to_table(recs, {"job": job}, partitioned=True),
+                             D.part_path(root, "s", job))
     t = D.open_dataset(root).to_table()
     assert t.schema.field("study").type == pa.string()
     assert t.schema.field("col").type == pa.int32()
     assert sorted(zip(t.column("col").to_pylist(), t.column("row").to_pylist())) == \
-        [(i, j) for i in range(2) for j in range(3)]
+        [(i, j) for i in range(3) for j in range(3)]
 
 
 def test_golden_comparison_and_csv_roundtrip(tmp_path):

@@ -54,9 +54,10 @@ def tiny_parts(tmp_path_factory):
     JG.run_seed(spec, str(d / "seed.parquet"))
     JG.run_spine(spec, str(d / "seed.parquet"), str(d / "spine.parquet"))
     parts = []
-    for col in range(study.n_cols):
-        out = d / "dataset" / f"study=tiny/col={col}/part-0.parquet"
-        JG.run_column(spec, col, str(d / "spine.parquet"), str(out))
+    assert study.n_jobs >= 2
+    for k in range(study.n_jobs):
+        out = d / "dataset" / f"study=tiny/part-{k}.parquet"
+        JG.run_column(spec, study.job_columns(k), str(d / "spine.parquet"), str(out))
         parts.append(str(out))
     agg = d / "tiny.parquet"
     JG.run_aggregate(spec, parts, str(agg))
@@ -146,13 +147,13 @@ def _snakemake(workdir, *args):
 
 @pytest.mark.slow
 def test_job_order_does_not_change_results(tmp_path):
-    """The last column built first, on its own, then the rest: same results as the
-    committed expected ones (which the default scheduling produced)."""
+    """The last column job built first, on its own, then the rest: same results as
+    the committed expected ones (which the default scheduling produced)."""
     (tmp_path / "config").mkdir()
     (tmp_path / "config" / "config.yaml").write_text(TEST_CONFIG.read_text())
     cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    last = SP.load_studies(cfg)["tiny"].n_cols - 1
-    r = _snakemake(tmp_path, f"results/dataset/study=tiny/col={last}/part-0.parquet")
+    last = SP.load_studies(cfg)["tiny"].n_jobs - 1
+    r = _snakemake(tmp_path, f"results/dataset/study=tiny/part-{last}.parquet")
     assert r.returncode == 0, r.stderr[-2000:]
     r = _snakemake(tmp_path, "results/studies/tiny.parquet", "results/studies/paper.parquet")
     assert r.returncode == 0, r.stderr[-2000:]

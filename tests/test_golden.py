@@ -91,9 +91,9 @@ def test_fresh_computation_agrees_with_expected(tmp_path):
     JG.run_seed(spec, str(tmp_path / "seed.parquet"))
     JG.run_spine(spec, str(tmp_path / "seed.parquet"), str(tmp_path / "spine.parquet"))
     parts = []
-    for col in range(study.n_cols):
-        out = tmp_path / f"col={col}" / "part-0.parquet"
-        JG.run_column(spec, col, str(tmp_path / "spine.parquet"), str(out))
+    for k in range(study.n_jobs):
+        out = tmp_path / f"part-{k}.parquet"
+        JG.run_column(spec, study.job_columns(k), str(tmp_path / "spine.parquet"), str(out))
         parts.append(str(out))
     JG.run_aggregate(spec, parts, str(tmp_path / "tiny.parquet"))
     assert G.compare_with_expected(str(tmp_path / "tiny.parquet"),

@@ -46,7 +46,7 @@ def _run_jobs(d: Path, cfg: dict) -> dict:
     os.chdir(d)
     try:
         seed = "results/work/paper/seed.parquet"
-        part = "results/dataset/study=paper/col=0/part-0.parquet"
+        part = "results/dataset/study=paper/part-0.parquet"
         agg = "results/studies/paper.parquet"
         fig = "results/figures/paper_{}.{}"
         JG.run_seed(spec, seed)

@@ -176,7 +176,7 @@ def test_jobs_ran_as_slurm_jobs(slurm_run):
     rules = {j["comment"].split("_wildcards_")[0].removeprefix("rule_") for j in jobs}
     assert {"warm_cache", "seed", "spine", "column", "basin_slice", "ray_batch"} <= rules
     assert all(j["state"] == "COMPLETED" for j in jobs), jobs
-    assert "threads=2" in (d / "logs" / "tiny" / "col=1.log").read_text()
+    assert "threads=2" in (d / "logs" / "tiny" / "columns-1.log").read_text()
     assert "has been submitted with SLURM jobid" in out
 
 
@@ -189,14 +189,15 @@ def _fault_config() -> dict:
     return cfg
 
 
-#: The grid column cancelled in the fault test (31 rows; col 0 is past a fold).
-FAULT_COL = 1
-TARGET = f"results/dataset/study=tiny/col={FAULT_COL}/part-0.parquet"
+#: The column job cancelled in the fault test: job 1 of the CI config's two
+#: solves grid column 1 (31 rows; col 0 is past a fold).
+FAULT_JOB = 1
+TARGET = f"results/dataset/study=tiny/part-{FAULT_JOB}.parquet"
 
 
 @pytest.fixture(scope="module")
 def local_run(tmp_path_factory):
-    """The fault config's column FAULT_COL (and what it needs: warm cache, seed,
+    """The fault config's column FAULT_JOB (and what it needs: warm cache, seed,
     spine), uninterrupted, on this machine without SLURM."""
     d = _workdir(tmp_path_factory, "local_fault", _fault_config())
     cmd = ["timeout", "-k", "10", str(RUN_TIMEOUT), sys.executable, "-m", "snakemake",
@@ -209,13 +210,13 @@ def local_run(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def cancelled_run(cluster, local_run, tmp_path_factory):
-    """A copy of the local run without column FAULT_COL's file (so that only that
+    """A copy of the local run without column FAULT_JOB's file (so that only that
     job is to do), run on SLURM; the job is scancel'ed while it computes (its log
     has a row, its Parquet file does not exist yet)."""
     d = tmp_path_factory.mktemp("slurm_fault").resolve() / "w"
     shutil.copytree(local_run, d, symlinks=True)     # keeps mtimes: nothing else reruns
     (d / TARGET).unlink()
-    log = d / "logs" / "tiny" / f"col={FAULT_COL}.log"
+    log = d / "logs" / "tiny" / f"columns-{FAULT_JOB}.log"
     log.unlink()
     out = open(d / "snakemake.out", "w")
     proc = subprocess.Popen(_command(d, TARGET), stdout=out, stderr=subprocess.STDOUT,
@@ -226,7 +227,7 @@ def cancelled_run(cluster, local_run, tmp_path_factory):
         while proc.poll() is None and time.monotonic() < deadline and killed is None:
             if log.exists() and "row=" in log.read_text() and not (d / TARGET).exists():
                 job = [j for j in _jobs(d) if j["state"] == "RUNNING"
-                       and j["comment"] == f"rule_column_wildcards_tiny_{FAULT_COL}"]
+                       and j["comment"] == f"rule_column_wildcards_tiny_{FAULT_JOB}"]
                 if job:
                     subprocess.run(["scancel", job[0]["id"]], check=True, timeout=30)
                     killed = {"jobid": job[0]["id"], "part_existed": (d / TARGET).exists(),
@@ -254,7 +255,7 @@ def test_cancelled_job_is_rerun(cancelled_run):
     # Snakemake submitted it again.
     assert states[killed["jobid"]] == "CANCELLED", states
     assert sorted(states.values()) == ["CANCELLED", "COMPLETED"], states
-    assert all(j["comment"] == f"rule_column_wildcards_tiny_{FAULT_COL}" for j in _jobs(d))
+    assert all(j["comment"] == f"rule_column_wildcards_tiny_{FAULT_JOB}" for j in _jobs(d))
     assert "Trying to restart job" in out, out[-3000:]
     # Every process of the cancelled job ended (with proctrack/linuxproc, an inner
     # snakemake re-parented to init could survive scancel, hung).

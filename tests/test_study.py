@@ -214,7 +214,7 @@ def test_invalid_parameters_end_the_branch(tiny, seed_rec):
 
 
 def test_aggregate_checks_completeness(tiny):
-    rows = [(i, [{"row": j, "status": "ok"} for j in range(3)]) for i in (2, 0, 1)]
+    rows = [[{"col": i, "row": j, "status": "ok"} for j in range(3)] for i in (2, 0, 1)]
     recs = SF.aggregate_records(tiny, rows)
     assert [(r["col"], r["row"]) for r in recs] == [(i, j) for i in range(3) for j in range(3)]
     assert all(r["study"] == "tiny" for r in recs)

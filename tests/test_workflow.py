@@ -111,7 +111,7 @@ def _figures(workdir: Path) -> list[Path]:
 
 
 def _parts(workdir: Path) -> list[Path]:
-    return sorted(workdir.glob(P.PART.format(study="*", col="*")))
+    return sorted(workdir.glob(P.PART.format(study="*", job="*")))
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +122,7 @@ def run_a(tmp_path_factory):
     # one core and one thread, must give the same content.
     r = snakemake(d, "--cores", "2", "--set-threads", "column=2", "spine=2")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    assert "threads=2" in (d / "logs" / "tiny" / "col=0.log").read_text()
+    assert "threads=2" in (d / "logs" / "tiny" / "columns-0.log").read_text()
     print(f"run A (--cores 2): {time.perf_counter() - t0:.1f} s")
     return d
 
@@ -140,8 +140,9 @@ def run_b(tmp_path_factory, run_a):
     deadline = time.monotonic() + 300
     try:
         while proc.poll() is None and time.monotonic() < deadline:
-            done = {p.parent.name for p in _parts(d) if "study=tiny" in str(p)}
-            started = {p.stem for p in logs.glob("col=*.log")} if logs.exists() else set()
+            done = {p.stem for p in _parts(d) if "study=tiny" in str(p)}
+            started = ({p.stem.replace("columns-", "part-") for p in logs.glob("columns-*.log")}
+                       if logs.exists() else set())
             running = started - done
             if done and running:
                 killed_in = sorted(running)[0]
@@ -177,17 +178,20 @@ def test_outputs_exist(run_a):
     studies = _studies()
     for name, st in studies.items():
         assert (run_a / P.STUDY.format(study=name)).is_file()
-        assert [p.parent.name for p in _parts(run_a) if f"study={name}/" in p.as_posix()] == \
-            [f"col={i}" for i in range(st.n_cols)]
+        assert [p.name for p in _parts(run_a) if f"study={name}/" in p.as_posix()] == \
+            [f"part-{k}.parquet" for k in range(st.n_jobs)]
         if st.has_grid:
             png = run_a / P.figure(name, "stability")
             assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # Only integer keys in the dataset's paths.
     for p in _parts(run_a):
-        assert re.fullmatch(r"study=[A-Za-z][\w-]*/col=\d+/part-0\.parquet",
+        assert re.fullmatch(r"study=[A-Za-z][\w-]*/part-\d+\.parquet",
                             p.relative_to(run_a / "results" / "dataset").as_posix())
     # Every job logged its progress.
-    assert "wrote 3 rows" in (run_a / "logs" / "tiny" / "col=1.log").read_text()
+    # Every job logged its progress; column job 0 of tiny solved columns 0 and 2.
+    log0 = (run_a / "logs" / "tiny" / "columns-0.log").read_text()
+    assert "col 0: 3 rows" in log0 and "col 2: 3 rows" in log0 and "wrote 6 rows" in log0
+    assert "wrote 3 rows" in (run_a / "logs" / "tiny" / "columns-1.log").read_text()
 
 
 def test_matches_expected_results(run_a):
@@ -423,7 +427,7 @@ def test_metadata(run_a):
             assert "git_commit" in md
             assert not any("time" in k or "date" in k for k in md)
         part = D.read_metadata(_parts(run_a)[0])
-        assert part["kind"] == "column" and isinstance(part["col"], int)
+        assert part["kind"] == "column" and all(isinstance(c, int) for c in part["cols"])
 
 
 def test_code_hash_is_the_rules_fingerprint(run_a):
@@ -463,16 +467,14 @@ def test_interrupted_run_leaves_no_partial_parquet(run_b):
     assert state["readable"]
     for rel, n in state["readable"].items():
         assert n >= 1, rel
-    # ... and the killed column has no file at all (only, possibly, a hidden temp file).
-    killed = d / "results" / "dataset" / "study=tiny" / state["killed_in"] / "part-0.parquet"
+    # ... and the killed column job has no file at all (only, possibly, a hidden temp file).
+    killed = d / "results" / "dataset" / "study=tiny" / f"{state['killed_in']}.parquet"
     assert killed not in state["parts"]
     # Temp files are only the atomic writer's hidden ones (.<name>.<pid>.tmp,
-    # dataset._tmp_name), and the killed column holds nothing else: no visible partial.
+    # dataset._tmp_name): no visible partial.
     tmp = re.compile(r"(^|/)\.[^/]+(\.\d+)?\.tmp$")
     assert not [f for f in state["files"] if f.endswith(".tmp") and not tmp.search(f)]
-    killed_dir = f"results/dataset/study=tiny/{state['killed_in']}/"
-    assert all(tmp.search(f) for f in state["files"] if f.startswith(killed_dir)), \
-        [f for f in state["files"] if f.startswith(killed_dir)]
+    assert f"results/dataset/study=tiny/{state['killed_in']}.parquet" not in state["files"]
 
 
 def test_rerun_completes_only_what_is_missing(run_b):
@@ -480,7 +482,7 @@ def test_rerun_completes_only_what_is_missing(run_b):
     for p, mtime in state["parts"].items():
         assert p.stat().st_mtime_ns == mtime, f"{p} was recomputed"
     assert re.search(r"warm_cache\s+1", state["rerun_stdout"]) is None
-    assert len(_parts(d)) == sum(s.n_cols for s in _studies().values())
+    assert len(_parts(d)) == sum(s.n_jobs for s in _studies().values())
 
 
 def test_rerun_and_cores_give_identical_content(run_a, run_b):
@@ -573,8 +575,8 @@ def test_dry_run_of_the_default_config(tmp_path_factory):
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     studies = SP.load_studies(cfg)
-    n_cols = sum(s.n_cols for s in studies.values())
-    assert re.search(rf"column\s+{n_cols}\b", r.stdout), r.stdout[-2000:]
+    n_jobs = sum(s.n_jobs for s in studies.values())
+    assert re.search(rf"column\s+{n_jobs}\b", r.stdout), r.stdout[-2000:]
     assert not (d / "results").exists()
 
 

@@ -12,6 +12,7 @@ studies:
     grid:
       - {param: alpha, start: 0.015, stop: 0.074, count: 3}
       - {param: W, start: 0.24, stop: 0.42, count: 3}
+    column_jobs: 2   # job 0: columns 0 and 2, job 1: column 1
 basins:
   paper_tiny:
     description: 5 x 5 bank x bank-rate slice of the paper's gait

@@ -33,7 +33,7 @@ wildcard_constraints:
     # not the reserved name "summary" (results/basins/summary.parquet)
     basin="(?!summary(?![A-Za-z0-9_-]))[A-Za-z][A-Za-z0-9_-]*",
     rays="[A-Za-z][A-Za-z0-9_-]*",
-    col=r"\d+",
+    job=r"\d+",
     batch=r"\d+",
 
 
@@ -45,9 +45,15 @@ def study_spec(wildcards):
 def column_source(wildcards):
     """A column job starts from the spine (the seed for a study without grid)."""
     s = STUDIES[wildcards.study]
-    if int(wildcards.col) >= s.n_cols:
-        raise WorkflowError(f"study {s.name}: col {wildcards.col} out of range 0..{s.n_cols - 1}")
+    if int(wildcards.job) >= s.n_jobs:
+        raise WorkflowError(f"study {s.name}: column job {wildcards.job} out of range "
+                            f"0..{s.n_jobs - 1}")
     return (P.SPINE if s.has_grid else P.SEED).format(study=wildcards.study)
+
+
+def job_columns(wildcards):
+    """The grid columns of a column job (a `params:` value: a change reruns the job)."""
+    return list(STUDIES[wildcards.study].job_columns(int(wildcards.job)))
 
 
 def basin_spec(wildcards):
@@ -64,7 +70,7 @@ def basin_seed(wildcards):
 
 def study_parts(wildcards):
     s = STUDIES[wildcards.study]
-    return [P.PART.format(study=s.name, col=c) for c in range(s.n_cols)]
+    return [P.PART.format(study=s.name, job=k) for k in range(s.n_jobs)]
 
 
 def ray_spec(wildcards):

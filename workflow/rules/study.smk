@@ -1,4 +1,5 @@
-# The fan-out: warm cache -> seed -> spine -> one job per grid column -> aggregate.
+# The fan-out: warm cache -> seed -> spine -> column jobs (each several grid
+# columns: Study.job_columns) -> aggregate.
 # Every rule runs its job (passivewalk.jobs.registry) through JOB_SCRIPT; `code`
 # is the fingerprint of the code the job imports (a change reruns the rule).
 
@@ -60,7 +61,7 @@ rule column:
         P.PART,
     params:
         spec=study_spec,
-        col=lambda wildcards: int(wildcards.col),
+        cols=job_columns,
         code=code("column"),
     log:
         P.log("column"),

@@ -40,7 +40,7 @@ def job_fingerprint(module: str) -> str:
     return fingerprint(module, REGISTRY_MODULE)
 
 
-def study_metadata(study: Study, kind: str, code: str, col: int | None = None
+def study_metadata(study: Study, kind: str, code: str, cols: Sequence[int] | None = None
                    ) -> dict[str, Any]:
     """Provenance stored in each file (``code``: the job's fingerprint); no timestamps
     (reproducible content)."""
@@ -48,8 +48,8 @@ def study_metadata(study: Study, kind: str, code: str, col: int | None = None
           "study": study.name, "config_hash": study.config_hash,
           "study_config": study.to_dict(), "tolerances": study.solver.as_dict(),
           "package_version": __version__, "code_hash": code}
-    if col is not None:
-        md["col"] = int(col)
+    if cols is not None:
+        md["cols"] = [int(c) for c in cols]
     md.update(git_info())
     return md
 
@@ -122,9 +122,10 @@ def read_records(path: str, study: Study, kind: str) -> list[dict]:
 
 
 def write_records(study: Study, records: Sequence[Mapping], path: str, kind: str, code: str,
-                  col: int | None = None, partitioned: bool = False) -> None:
-    """Dataset rows to ``path`` (atomically) with the study's provenance."""
-    table = records_to_table(records, study_metadata(study, kind, code, col),
+                  cols: Sequence[int] | None = None, partitioned: bool = False) -> None:
+    """Dataset rows to ``path`` (atomically) with the study's provenance (``cols``:
+    the grid columns a column job solved)."""
+    table = records_to_table(records, study_metadata(study, kind, code, cols),
                              partitioned=partitioned)
     write_table_atomic(table, path)
     log.info("wrote %d rows to %s", table.num_rows, path)

@@ -17,8 +17,7 @@ from passivewalk._files import atomic_write, write_text_atomic
 from passivewalk.jobs._common import (as_study, checked_table, job, job_fingerprint, log,
                                       read_records, write_records)
 from passivewalk.study.config import Study
-from passivewalk.study.dataset import read_metadata
-from passivewalk.study.fanout import (aggregate_records, solve_column, solve_seed, solve_spine,
+from passivewalk.study.fanout import (aggregate_records, solve_columns, solve_seed, solve_spine,
                                       warm_cache)
 from passivewalk.study.rows import reproduction_rows
 
@@ -54,25 +53,30 @@ def run_spine(spec: Mapping[str, Any] | Study, seed: str, output: str, *,
 
 
 @job
-def run_column(spec: Mapping[str, Any] | Study, col: int, source: str, output: str, *,
-               threads: int = 1) -> None:
-    """Column job: read the spine (or, without a grid, the seed), write the
-    column's part file of the hive dataset (no ``study``/``col`` columns)."""
+def run_column(spec: Mapping[str, Any] | Study, cols: int | Sequence[int], source: str,
+               output: str, *, threads: int = 1) -> None:
+    """Column job: read the spine (or, without a grid, the seed), solve the grid
+    columns ``cols`` (one or several), write their rows -- each with its ``col``
+    -- as one part file of the hive dataset (no ``study`` column)."""
     study = as_study(spec)
-    col = int(col)
+    cols = [int(cols)] if isinstance(cols, (int, str)) else [int(c) for c in cols]
     if study.has_grid:
-        recs = read_records(source, study, "spine")
-        src = [r for r in recs if r["col"] == col]
-        if len(src) != 1:
-            raise ValueError(f"{source}: no single spine record for col {col}")
-        rows = solve_column(study, col, src[0], threads)
+        recs = {}
+        for r in read_records(source, study, "spine"):
+            recs.setdefault(r["col"], []).append(r)
+        bad = [c for c in cols if len(recs.get(c, ())) != 1]
+        if bad:
+            raise ValueError(f"{source}: no single spine record for col {bad[0]}")
+        sources = [recs[c][0] for c in cols]
     else:
         [seed_rec] = read_records(source, study, "seed")
-        rows = solve_column(study, col, seed_rec, threads)
-    n_ok = sum(r["status"] == "ok" for r in rows)
-    n_stable = sum(bool(r["stable"]) for r in rows)
-    log.info("col %d: %d rows, %d gaits, %d stable", col, len(rows), n_ok, n_stable)
-    write_records(study, rows, output, "column", CODE, col=col, partitioned=True)
+        sources = [seed_rec]
+    rows = solve_columns(study, cols, sources, threads)
+    for c in cols:
+        mine = [r for r in rows if r["col"] == c]
+        log.info("col %d: %d rows, %d gaits, %d stable", c, len(mine),
+                 sum(r["status"] == "ok" for r in mine), sum(bool(r["stable"]) for r in mine))
+    write_records(study, rows, output, "column", CODE, cols=cols, partitioned=True)
 
 
 @job
@@ -80,10 +84,8 @@ def run_aggregate(spec: Mapping[str, Any] | Study, parts: Sequence[str], output:
                   threads: int = 1) -> None:
     """Aggregate job: every part of a study into one file sorted by (col, row)."""
     study = as_study(spec)
-    loaded = []
-    for p in parts:
-        table = checked_table(p, "column", config_hash=study.config_hash)
-        loaded.append((int(read_metadata(table)["col"]), table.to_pylist()))
+    loaded = [checked_table(p, "column", config_hash=study.config_hash).to_pylist()
+              for p in parts]
     recs = aggregate_records(study, loaded)
     write_records(study, recs, output, "aggregate", CODE)
 

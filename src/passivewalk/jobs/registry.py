@@ -52,7 +52,7 @@ RULES: dict[str, Job] = {
     "seed": Job(_GRID, "run_seed", lambda s: (s.params.spec, _out(s))),
     "spine": Job(_GRID, "run_spine", lambda s: (s.params.spec, s.input.seed, _out(s))),
     "column": Job(_GRID, "run_column",
-                  lambda s: (s.params.spec, s.params.col, s.input.source, _out(s))),
+                  lambda s: (s.params.spec, s.params.cols, s.input.source, _out(s))),
     "aggregate": Job(_GRID, "run_aggregate", lambda s: (s.params.spec, list(s.input), _out(s))),
     "reproduction": Job(_GRID, "run_reproduction",
                         lambda s: (s.params.spec, s.input[0], _out(s))),

@@ -26,7 +26,12 @@ from passivewalk.study.schema import check_definition, default
 from passivewalk.study.dataset import FORMAT_VERSION, config_hash
 
 __all__ = ["StudyConfigError", "SolverSettings", "Axis", "Seed", "Target", "Study",
-           "parse_study", "reproduce_studies"]
+           "POINTS_PER_JOB", "parse_study", "reproduce_studies"]
+
+#: Grid points per column job when a study does not set ``column_jobs``: a job
+#: then solves for long enough (~10 s) that its start-up (a Python process,
+#: imports, loading the compiled kernels: ~1-2 s) stays a small part of it.
+POINTS_PER_JOB = 2000
 
 
 @dataclass(frozen=True)
@@ -130,6 +135,10 @@ class Study:
     axes: tuple[Axis, ...] = ()
     solver: SolverSettings = field(default_factory=SolverSettings)
     description: str = ""
+    #: Jobs the grid's columns are dealt to (None: :data:`POINTS_PER_JOB` decides).
+    #: Only the file layout depends on it, never a result, so it is not part of
+    #: :meth:`to_dict` or the config hash.
+    column_jobs: int | None = None
 
     @property
     def has_grid(self) -> bool:
@@ -137,8 +146,26 @@ class Study:
 
     @property
     def n_cols(self) -> int:
-        """Number of column jobs (first-axis count; 1 without a grid)."""
+        """Number of grid columns (first-axis count; 1 without a grid)."""
         return self.axes[0].count if self.has_grid else 1
+
+    @property
+    def n_jobs(self) -> int:
+        """Number of column jobs: ``column_jobs`` if set, else one job per
+        :data:`POINTS_PER_JOB` grid points (rounded up); never more than one job
+        per column."""
+        if self.column_jobs is not None:
+            return min(self.column_jobs, self.n_cols)
+        return max(1, min(self.n_cols, -(-self.n_cols * self.n_rows // POINTS_PER_JOB)))
+
+    def job_columns(self, job: int) -> tuple[int, ...]:
+        """The columns of column job ``job`` (0-based): every ``n_jobs``-th column
+        from ``job`` on.  Dealt round-robin because neighbouring columns cost about
+        the same, so every job gets a like share of cheap and dear regions."""
+        n = self.n_jobs
+        if not 0 <= job < n:
+            raise ValueError(f"study {self.name!r}: column job must be in 0..{n - 1}, got {job}")
+        return tuple(range(job, self.n_cols, n))
 
     @property
     def n_rows(self) -> int:
@@ -220,7 +247,8 @@ def parse_study(name: str, d: Mapping[str, Any], solver: Mapping[str, Any]) -> S
     if len(axes) == 2 and axes[0].param == axes[1].param:
         raise StudyConfigError(f"{where}.grid: both axes vary {axes[0].param!r}; "
                                "choose two different parameters")
-    return Study(name, seed, tuple(axes), settings, d.get("description", ""))
+    return Study(name, seed, tuple(axes), settings, d.get("description", ""),
+                 d.get("column_jobs"))
 
 
 def reproduce_studies(config: Mapping[str, Any], studies: Mapping[str, Study]) -> list[str]:

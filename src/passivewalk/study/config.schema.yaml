@@ -144,6 +144,14 @@ $defs:
         x-error:
           minItems: "must list exactly two axes (param, start, stop, count)"
           maxItems: "must list exactly two axes (param, start, stop, count)"
+      column_jobs:
+        description: >-
+          jobs the grid's columns are dealt to, round-robin (job k solves columns k,
+          k + n, k + 2n, ...); default: one job per 2000 grid points; at most one per column. Results do not
+          depend on it; on a cluster, set it to the number of jobs to run at once
+        type: integer
+        minimum: 1
+        x-error: {minimum: "must be >= 1, got {value}"}
       solver:
         $ref: "#/$defs/solver"
   slice_axis:

@@ -5,13 +5,15 @@ Parquet files and metadata, nothing of the physics or of Snakemake.
 
 Layout (hive partitioning on integer keys, never floats in paths)::
 
-    results/dataset/study=<name>/col=<i>/part-0.parquet   one file per column job
-    results/studies/<name>.parquet                          one sorted file per study
+    results/dataset/study=<name>/part-<k>.parquet   one file per column job k
+    results/studies/<name>.parquet                    one sorted file per study
 
-Following the hive convention, the partition keys ``study`` and ``col`` are not
-stored inside the part files (readers add them from the path, see
-:func:`open_dataset`); the aggregate files and the intermediate seed and spine
-files carry them as ordinary columns.
+Column job k of a study solves the grid columns k, k + n, k + 2n, ... (n column
+jobs; :meth:`passivewalk.study.config.Study.job_columns`), so its part file holds
+rows of several columns, each with its ``col``.  Following the hive convention,
+the partition key ``study`` is not stored inside the part files (readers add it
+from the path, see :func:`open_dataset`); the aggregate files and the
+intermediate seed and spine files carry it as an ordinary column.
 
 Every row is one gait (one grid point).  Units: the model is non-dimensional
 with leg mass m, leg length l and gravity g set to 1; times are in units of
@@ -56,13 +58,13 @@ __all__ = [
 ]
 
 #: Version of the file layout and columns; bump when they change.
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 #: Schema-metadata key of the JSON provenance object.
 METADATA_KEY = b"passivewalk"
 #: Number of eigenvalues of the 8 x 8 step-map Jacobian.
 N_EIG = 8
 #: Hive partition keys of the dataset directory (not stored in part files).
-PARTITION_COLUMNS = ("study", "col")
+PARTITION_COLUMNS = ("study",)
 #: Columns that legitimately differ between identical computations (wall clock).
 DETERMINISTIC_EXCLUDE = ("seconds",)
 
@@ -82,7 +84,7 @@ def _columns() -> tuple[Column, ...]:
         Column("study", pa.string(), "", "study name (key under `studies:` in the config)",
                nullable=False),
         Column("col", pa.int32(), "",
-               "grid index along the study's first grid parameter, 0-based (hive key col=<col>); "
+               "grid index along the study's first grid parameter, 0-based; "
                "null for the seed"),
         Column("row", pa.int32(), "",
                "grid index along the study's second grid parameter, 0-based; null for the seed "
@@ -243,24 +245,23 @@ def read_metadata(path_or_table: str | os.PathLike | pa.Table | pa.Schema) -> di
 def open_dataset(root: str | os.PathLike = "results/dataset") -> pads.Dataset:
     """The hive-partitioned dataset under ``root`` as a pyarrow Dataset.
 
-    ``study`` (string) and ``col`` (int32) come from the paths; hidden and
-    temporary files are ignored.  Example::
+    ``study`` (string) comes from the paths; hidden and temporary files are
+    ignored.  Example::
 
         import pyarrow.dataset as ds
         d = open_dataset("results/dataset")
         d.to_table(filter=(ds.field("study") == "alpha_W") & ds.field("stable"))
     """
-    part = pads.partitioning(pa.schema([("study", pa.string()), ("col", pa.int32())]),
-                             flavor="hive")
+    part = pads.partitioning(pa.schema([("study", pa.string())]), flavor="hive")
     return pads.dataset(str(root), format="parquet", partitioning=part,
                         ignore_prefixes=[".", "_"])
 
 
-def part_path(root: str | os.PathLike, study: str, col: int) -> Path:
-    """Path of one column job's file: ``root/study=<study>/col=<col>/part-0.parquet``."""
-    if not isinstance(col, (int, np.integer)) or isinstance(col, bool):
-        raise TypeError(f"col must be an integer, got {col!r}")
-    return Path(root) / f"study={study}" / f"col={int(col)}" / "part-0.parquet"
+def part_path(root: str | os.PathLike, study: str, job: int) -> Path:
+    """Path of column job ``job``'s file: ``root/study=<study>/part-<job>.parquet``."""
+    if not isinstance(job, (int, np.integer)) or isinstance(job, bool):
+        raise TypeError(f"job must be an integer, got {job!r}")
+    return Path(root) / f"study={study}" / f"part-{int(job)}.parquet"
 
 
 def git_info(path: str | os.PathLike | None = None) -> dict[str, Any]:

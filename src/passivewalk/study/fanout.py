@@ -7,9 +7,12 @@ The computation fans out as independent jobs:
 2. **spine** -- from the seed, continuation along the first grid parameter to
    every grid value of it (second parameter held at the seed's value), outwards
    in both directions.  One row per first-axis index ``col``.
-3. **columns** -- one job per ``col``: from the spine point, continuation along
-   the second parameter to every grid value of it, outwards in both directions.
-   One row per grid point (``col``, ``row``).
+3. **columns** -- from each spine point, continuation along the second
+   parameter to every grid value of it, outwards in both directions.  One row
+   per grid point (``col``, ``row``).  A column job solves several columns
+   (:meth:`~passivewalk.study.config.Study.job_columns`): the columns are
+   independent, so the grouping changes no result, only how many processes
+   start.
 
 Along a branch each gait is the start of the next continuation.  A lost
 continuation (fold, fall, parameters leaving the valid set) ends the branch:
@@ -41,7 +44,7 @@ from passivewalk.study.config import Study, Target
 from passivewalk.study.rows import describe, gait_record, params_of, state_of
 
 __all__ = ["follow_branch", "split_branches", "solve_seed", "solve_spine", "solve_column",
-           "aggregate_records", "warm_cache"]
+           "solve_columns", "aggregate_records", "warm_cache"]
 
 log = logging.getLogger("passivewalk.study")
 
@@ -107,18 +110,21 @@ def split_branches(values: Sequence[float], v0: float) -> tuple[list[int], list[
     return up, down
 
 
-def _run_branches(study: Study, p0: Parameters, x0: np.ndarray, label: str,
-                  branches: Sequence[Sequence[Target]], threads: int) -> list[dict]:
-    branches = [b for b in branches if b]
-    progress.track(sum(map(len, branches)), log, label=f"from {label}")
-    n = max(1, min(int(threads), len(branches)))
+def _run_branches(study: Study, tasks: Sequence[tuple[Parameters, np.ndarray, str,
+                                                   Sequence[Target]]],
+                  threads: int, label: str) -> list[dict]:
+    """Follow every branch ``(start params, start state, start label, targets)``;
+    one progress tracker for all of them."""
+    tasks = [t for t in tasks if t[3]]
+    progress.track(sum(len(t[3]) for t in tasks), log, label=label)
+    n = max(1, min(int(threads), len(tasks)))
     if n == 1:
-        results = [follow_branch(study, p0, x0, label, b) for b in branches]
+        results = [follow_branch(study, *t) for t in tasks]
     else:
         # Threads: the compiled step map releases the GIL; each branch is an
         # independent sequence of computations, so results do not depend on n.
         results = Parallel(n_jobs=n, backend="threading")(
-            delayed(follow_branch)(study, p0, x0, label, b) for b in branches)
+            delayed(follow_branch)(study, *t) for t in tasks)
     return [r for res in results for r in res]
 
 
@@ -162,8 +168,9 @@ def solve_spine(study: Study, seed: Mapping[str, Any], threads: int = 1) -> list
         why = f"no seed gait: {seed['status']}: {seed['reason']}"
         return [gait_record(study, t, None, "not_reached", why) for t in targets]
     up, down = split_branches(a.values(), float(seed[a.param]))
-    recs = _run_branches(study, params_of(seed), state_of(seed), "the seed",
-                         [[targets[i] for i in up], [targets[i] for i in down]], threads)
+    p0, x0 = params_of(seed), state_of(seed)
+    recs = _run_branches(study, [(p0, x0, "the seed", [targets[i] for i in idx])
+                                 for idx in (up, down)], threads, "from the seed")
     return sorted(recs, key=lambda r: r["col"])
 
 
@@ -175,38 +182,59 @@ def solve_column(study: Study, col: int, source: Mapping[str, Any],
     For a study without a grid, ``source`` is the seed and the one record is
     the seed at ``col`` = ``row`` = 0.
     """
+    return solve_columns(study, [col], [source], threads)
+
+
+def solve_columns(study: Study, cols: Sequence[int], sources: Sequence[Mapping[str, Any]],
+                  threads: int = 1) -> list[dict]:
+    """Records of the grid columns ``cols`` (a column job), sorted by (col, row):
+    column ``cols[i]`` continued from its spine record ``sources[i]``.
+
+    Each column is independent of the others (two branches from its spine
+    point), so how columns are grouped into jobs changes no result; with
+    ``threads`` > 1 the branches of all the columns share one thread pool.
+    """
+    cols = [int(c) for c in cols]
+    if len(cols) != len(sources):
+        raise ValueError(f"{len(cols)} columns but {len(sources)} spine records")
     if not study.has_grid:
-        if col != 0:
+        if cols != [0]:
             raise ValueError(f"study {study.name!r} has no grid: only col 0 exists")
-        rec = dict(source)
+        rec = dict(sources[0])
         rec.update(study=study.name, col=0, row=0)
         return [rec]
-    if not 0 <= col < study.n_cols:
-        raise ValueError(f"study {study.name!r}: col must be in 0..{study.n_cols - 1}, "
-                         f"got {col}")
-    if source.get("col") != col:
-        raise ValueError(f"spine record is for col {source.get('col')}, not {col}")
     b = study.axes[1]
-    targets = [study.grid_target(col, j) for j in range(b.count)]
-    if source["status"] != "ok":
-        why = f"no spine gait at col={col}: {source['status']}: {source['reason']}"
-        return [gait_record(study, t, None, "not_reached", why) for t in targets]
-    up, down = split_branches(b.values(), float(source[b.param]))
-    label = f"spine point col={col} ({b.param}={float(source[b.param]):.6g})"
-    recs = _run_branches(study, params_of(source), state_of(source), label,
-                         [[targets[j] for j in up], [targets[j] for j in down]], threads)
-    return sorted(recs, key=lambda r: r["row"])
+    out: list[dict] = []
+    tasks = []
+    for col, source in zip(cols, sources):
+        if not 0 <= col < study.n_cols:
+            raise ValueError(f"study {study.name!r}: col must be in 0..{study.n_cols - 1}, "
+                             f"got {col}")
+        if source.get("col") != col:
+            raise ValueError(f"spine record is for col {source.get('col')}, not {col}")
+        targets = [study.grid_target(col, j) for j in range(b.count)]
+        if source["status"] != "ok":
+            why = f"no spine gait at col={col}: {source['status']}: {source['reason']}"
+            out += [gait_record(study, t, None, "not_reached", why) for t in targets]
+            continue
+        up, down = split_branches(b.values(), float(source[b.param]))
+        label = f"spine point col={col} ({b.param}={float(source[b.param]):.6g})"
+        p0, x0 = params_of(source), state_of(source)
+        tasks += [(p0, x0, label, [targets[j] for j in idx]) for idx in (up, down)]
+    what = f"col={cols[0]}" if len(cols) == 1 else f"{len(cols)} columns"
+    out += _run_branches(study, tasks, threads, f"{what} from the spine")
+    return sorted(out, key=lambda r: (r["col"], r["row"]))
 
 
-def aggregate_records(study: Study, parts: Sequence[tuple[int, Sequence[Mapping]]]
-                      ) -> list[dict]:
-    """All grid records of a study sorted by (col, row); checks completeness
-    (every grid point exactly once) and raises ValueError otherwise."""
+def aggregate_records(study: Study, parts: Sequence[Sequence[Mapping]]) -> list[dict]:
+    """All grid records of a study (the rows of its part files, each with its
+    ``col``) sorted by (col, row); checks completeness (every grid point exactly
+    once) and raises ValueError otherwise."""
     recs = []
-    for col, rows in parts:
+    for rows in parts:
         for r in rows:
             r = dict(r)
-            r.update(study=study.name, col=int(col))
+            r.update(study=study.name)
             recs.append(r)
     recs.sort(key=lambda r: (r["col"], r["row"]))
     keys = [(r["col"], r["row"]) for r in recs]

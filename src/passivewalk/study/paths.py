@@ -5,8 +5,8 @@ The rules (``workflow/rules/*.smk``), the report's manifest
 ``{wildcard}`` fields are Snakemake wildcards (``str.format`` fills them here).
 Hive partitioning on integer keys, never floats in paths::
 
-    results/dataset/study=<name>/col=<i>/part-0.parquet   one file per column job
-    results/studies/<name>.parquet                          one sorted file per study
+    results/dataset/study=<name>/part-<k>.parquet   one file per column job k
+    results/studies/<name>.parquet                    one sorted file per study
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ __all__ = ["WARM", "SEED", "SPINE", "PART", "STUDY", "REPRODUCTION", "BASIN", "R
 WARM = "results/warm-cache.json"
 SEED = "results/work/{study}/seed.parquet"
 SPINE = "results/work/{study}/spine.parquet"
-PART = "results/dataset/study={study}/col={col}/part-0.parquet"
+PART = "results/dataset/study={study}/part-{job}.parquet"
 STUDY = "results/studies/{study}.parquet"
 REPRODUCTION = "results/reproduction/{study}.csv"
 BASIN = "results/basins/{basin}.parquet"
@@ -54,7 +54,7 @@ LOGS = {
     "warm_cache": "logs/warm_cache.log",
     "seed": "logs/{study}/seed.log",
     "spine": "logs/{study}/spine.log",
-    "column": "logs/{study}/col={col}.log",
+    "column": "logs/{study}/columns-{job}.log",
     "aggregate": "logs/{study}/aggregate.log",
     "reproduction": "logs/{study}/reproduction.log",
     "stability_map": "logs/{study}/stability_map.log",
