@@ -55,6 +55,16 @@ def imports_of(name: str, root: Path = PACKAGE_ROOT, *, lazy: bool = True) -> se
     path = module_path(name, root)
     if path is None:
         raise ModuleNotFoundError(f"{name}: not a module of {root}")
+    st = path.stat()
+    # Parsing is the cost (a workflow computes ~25 closures over the same ~60
+    # modules): memoised per file version, so an edited file is parsed again.
+    return set(_imports(name, Path(root), lazy, str(path), st.st_mtime_ns, st.st_size))
+
+
+@functools.lru_cache(maxsize=None)
+def _imports(name: str, root: Path, lazy: bool, path_s: str, mtime_ns: int,
+             size: int) -> frozenset[str]:
+    path = Path(path_s)
     tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
     is_pkg = path.name == "__init__.py"
     nodes = ast.walk(tree) if lazy else iter(tree.body)
@@ -78,7 +88,7 @@ def imports_of(name: str, root: Path = PACKAGE_ROOT, *, lazy: bool = True) -> se
             if t.split(".")[0] == _PKG and module_path(t, root) is not None:
                 out.add(t)
     out.discard(name)
-    return out
+    return frozenset(out)
 
 
 def closure(*names: str, root: Path = PACKAGE_ROOT) -> tuple[str, ...]:

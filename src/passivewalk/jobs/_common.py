@@ -35,9 +35,15 @@ log = logging.getLogger("passivewalk.jobs")
 REGISTRY_MODULE = "passivewalk.jobs.registry"
 
 
+#: Fingerprints handed to this process by the workflow (module -> the rule's
+#: ``params: code``, computed by Snakemake from the same sources): a job process
+#: then need not parse its import closure again (~0.3 s per job).
+GIVEN_FINGERPRINTS: dict[str, str] = {}
+
+
 def job_fingerprint(module: str) -> str:
     """Fingerprint of the code a job in ``module`` runs (with the rule wiring)."""
-    return fingerprint(module, REGISTRY_MODULE)
+    return GIVEN_FINGERPRINTS.get(module) or fingerprint(module, REGISTRY_MODULE)
 
 
 def study_metadata(study: Study, kind: str, code: str, cols: Sequence[int] | None = None

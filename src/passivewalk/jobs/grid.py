@@ -10,8 +10,6 @@ from __future__ import annotations
 import json
 from typing import Any, Mapping, Sequence
 
-import pandas as pd
-
 from passivewalk import __version__
 from passivewalk._files import atomic_write, write_text_atomic
 from passivewalk.jobs._common import (as_study, checked_table, job, job_fingerprint, log,
@@ -96,6 +94,8 @@ def run_reproduction(spec: Mapping[str, Any] | Study, aggregate: str, output: st
     """Reproduction job: the study's gait vs the published values, as CSV."""
     study = as_study(spec)
     recs = read_records(aggregate, study, "aggregate")
+    import pandas as pd
+
     rows = reproduction_rows(study, recs[0])
     for r in rows:
         log.info("%-18s paper %.7f ours %.10f diff %+.2e (bound %.0e) %s", r["quantity"],

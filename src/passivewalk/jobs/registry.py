@@ -20,7 +20,7 @@ import importlib
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from passivewalk.jobs._common import job_fingerprint
+from passivewalk.jobs._common import GIVEN_FINGERPRINTS, job_fingerprint
 
 __all__ = ["Job", "RULES", "code_of", "run_rule"]
 
@@ -106,5 +106,8 @@ def code_of(rule: str) -> str:
 def run_rule(smk: Any) -> None:
     """Run the job of the rule ``smk.rule`` (``smk``: Snakemake's ``snakemake`` object)."""
     j = RULES[smk.rule]
+    code = getattr(smk.params, "code", None)
+    if code:        # = code_of(smk.rule), as the workflow computed it: not again here
+        GIVEN_FINGERPRINTS[j.module] = str(code)
     fn = getattr(importlib.import_module(j.module), j.function)
     fn(*j.arguments(smk), log_path=smk.log[0] if smk.log else None, threads=smk.threads)

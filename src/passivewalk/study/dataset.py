@@ -37,17 +37,19 @@ import os
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence
 
 import numpy as np
-import pandas as pd
 import pyarrow as pa
-import pyarrow.dataset as pads
 import pyarrow.parquet as pq
 
 from passivewalk._files import atomic_write, canonical_json
 from passivewalk.model.names import (LENGTH, PARAM_NAMES, PARAM_UNITS, STATE_NAMES, STATE_UNITS,
                                      TIME)
+
+
+if TYPE_CHECKING:
+    import pyarrow.dataset as pads
 
 __all__ = [
     "FORMAT_VERSION", "METADATA_KEY", "STATE_NAMES", "N_EIG", "Column", "COLUMNS",
@@ -195,6 +197,8 @@ def records_to_table(records: Sequence[Mapping[str, Any]], metadata: Mapping[str
 def table_from_frame(frame, metadata: Mapping[str, Any] | None) -> pa.Table:
     """Arrow table of any pandas DataFrame (e.g. a basin slice) with the provenance
     JSON under :data:`METADATA_KEY`; categorical columns become plain strings."""
+    import pandas as pd       # here, not at import: a grid job never needs it (~0.4 s)
+
     frame = frame.copy()
     for c in frame.columns:
         if isinstance(frame[c].dtype, pd.CategoricalDtype):
@@ -242,7 +246,7 @@ def read_metadata(path_or_table: str | os.PathLike | pa.Table | pa.Schema) -> di
     return json.loads(raw) if raw else {}
 
 
-def open_dataset(root: str | os.PathLike = "results/dataset") -> pads.Dataset:
+def open_dataset(root: str | os.PathLike = "results/dataset") -> "pads.Dataset":
     """The hive-partitioned dataset under ``root`` as a pyarrow Dataset.
 
     ``study`` (string) comes from the paths; hidden and temporary files are
@@ -252,6 +256,8 @@ def open_dataset(root: str | os.PathLike = "results/dataset") -> pads.Dataset:
         d = open_dataset("results/dataset")
         d.to_table(filter=(ds.field("study") == "alpha_W") & ds.field("stable"))
     """
+    import pyarrow.dataset as pads    # imports pandas (~0.4 s): only where needed
+
     part = pads.partitioning(pa.schema([("study", pa.string())]), flavor="hive")
     return pads.dataset(str(root), format="parquet", partitioning=part,
                         ignore_prefixes=[".", "_"])
@@ -289,6 +295,8 @@ def config_hash(obj: Any) -> str:
 # --- comparisons ---------------------------------------------------------------
 
 def _frame(table):
+    import pandas as pd
+
     if isinstance(table, pa.Table):
         return table.to_pandas()
     if isinstance(table, pd.DataFrame):
@@ -334,6 +342,8 @@ def to_csv(table: pa.Table, path: str | os.PathLike, *,
 def read_csv(path: str | os.PathLike):
     """Read a CSV written by :func:`to_csv` as a pandas DataFrame with the
     dataset's column types (nullable integers, booleans, strings)."""
+    import pandas as pd
+
     df = pd.read_csv(path, keep_default_na=False, na_values=[""])
     for c in df.columns:
         col = _BY_NAME.get(c)
