@@ -144,6 +144,9 @@ def test_bench_quick_run(capsys):
     assert d["ratio"] == pytest.approx(d["baseline_step_ms"] / d["compiled_step_ms"])
     assert d["paths_difference"] < 1e-9 and d["compiled_error"] < 1e-9
     assert d["max_abs_eigenvalue"] == pytest.approx(0.8391560, abs=1e-6)
+    # the small map: every point solved, and the rate is points per CPU second
+    assert d["map_points"] == 93 and d["map_gaits"] == 93
+    assert d["map_gaits_per_s"] == pytest.approx(d["map_points"] / d["map_cpu_s"])
     assert main(["bench", "--repeats", "2"]) == 2
     assert "--repeats must be >= 3" in capsys.readouterr().err
 

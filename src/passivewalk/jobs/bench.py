@@ -12,6 +12,7 @@ ratio, not absolute times, across runs.
 
 from __future__ import annotations
 
+import logging
 import sys
 import time
 
@@ -49,6 +50,32 @@ def _lambdify_baseline_ms(pre, x, tol, repeats):
     return _median_ms(lambda: ref.step(x), repeats), out
 
 
+def map_rate(n_cols: int = 3, n_rows: int = 31) -> dict:
+    """Grid points per second of CPU on one core through the column jobs' own path.
+
+    A small alpha x W map around the paper's gait (alpha 0.07-0.078, W 0.25-0.55),
+    solved by :func:`passivewalk.study.fanout.solve_spine` and
+    :func:`~passivewalk.study.fanout.solve_columns` on one thread: per point a
+    continuation from its neighbour, the fixed point, its eigenvalues and located
+    contact loads, and the dataset record.  The kernels must be compiled already
+    (the caller warms them).  Process CPU time, so a busy machine slows it less.
+    """
+    from passivewalk.study.config import parse_study
+    from passivewalk.study.fanout import solve_columns, solve_seed, solve_spine
+
+    study = parse_study("bench", {"seed": {"preset": "coleman2001"}, "grid": [
+        {"param": "alpha", "start": 0.07, "stop": 0.078, "count": n_cols},
+        {"param": "W", "start": 0.25, "stop": 0.55, "count": n_rows}]}, {})
+    seed = solve_seed(study)
+    spine = solve_spine(study, seed, threads=1)
+    t0 = time.process_time()
+    rows = solve_columns(study, range(n_cols), spine, threads=1)
+    cpu = time.process_time() - t0
+    return {"map_points": len(rows), "map_gaits": sum(r["status"] == "ok" for r in rows),
+            "map_cpu_s": cpu, "map_gaits_per_s": len(rows) / cpu,
+            "map_ms_per_gait": 1e3 * cpu / len(rows)}
+
+
 def run_bench(repeats: int = 30, progress: bool = True, tol: float = 1e-12,
               lambdify: bool = False) -> dict:
     """Run the benchmark and return its numbers (also printed as a table if ``progress``).
@@ -82,6 +109,14 @@ def run_bench(repeats: int = 30, progress: bool = True, tol: float = 1e-12,
         fp_ms = _median_ms(lambda: find_fixed_point(walker, x), repeats)
         fp = find_fixed_point(walker, x)
         fd_ms = _median_ms(lambda: find_fixed_point(walker, x, jacobian="fd"), max(3, repeats // 3))
+        say("a 3 x 31 map through the column jobs' path (continuation + metrics + records) ...")
+        study_log = logging.getLogger("passivewalk.study")
+        level = study_log.level
+        study_log.setLevel(logging.WARNING)         # no line per grid point
+        try:
+            rate = map_rate()
+        finally:
+            study_log.setLevel(level)
 
     d = {
         "tolerance": tol,
@@ -98,6 +133,7 @@ def run_bench(repeats: int = 30, progress: bool = True, tol: float = 1e-12,
         "baseline_error": float(np.max(np.abs(rb["state"] - tight.state))),
         "paths_difference": float(np.max(np.abs(r.state - rb["state"]))),
         "warmup_s": warm_s,
+        **rate,
     }
     if lambdify:
         say("lambdify baseline: deriving the equations with sympy (~10 s) ...")
@@ -121,6 +157,8 @@ def run_bench(repeats: int = 30, progress: bool = True, tol: float = 1e-12,
             ["step map + exact Jacobian", f"{jac_ms:.3f} ms", "", ""],
             ["fixed point, exact Jacobian", f"{fp_ms:.2f} ms", "", ""],
             ["fixed point, central differences", f"{fd_ms:.2f} ms", "", ""],
+            [f"map ({rate['map_points']} points, per gait)", f"{rate['map_ms_per_gait']:.2f} ms",
+             "", f"{rate['map_gaits_per_s']:.0f} gaits/s/core"],
         ]
         print(format_table(["what (rtol=atol=%g, 1 core, median)" % tol, "time", "RHS evals",
                             "error vs 1e-14"], rows))
