@@ -18,7 +18,6 @@ from typing import Any, Iterable, Mapping, Sequence
 import pandas as pd
 
 from passivewalk.model.names import SYMBOLS, UNITS
-from passivewalk.study.configio import DEFAULT_CONFIG, ConfigFileError, load_config_yaml
 from passivewalk.study.dataset import read_metadata, read_table
 from passivewalk.study.plan import load_plan
 
@@ -63,17 +62,6 @@ def _sha256(path: Path) -> str:
 def _rel(path: str, base: Path) -> str:
     """``path`` (relative to the working directory) relative to the report's directory."""
     return Path(os.path.relpath(Path(path).resolve(), base.resolve())).as_posix()
-
-
-def config_source(config: Mapping[str, Any], path: str | None = None) -> str | None:
-    """The config file's path (default ``config/config.yaml``) if the resolved
-    workflow config is that file's content (no ``--config`` overrides), else None
-    (the report then says so; the resolved config is in the report either way)."""
-    path = path or DEFAULT_CONFIG
-    try:
-        return path if load_config_yaml(path) == dict(config) else None
-    except ConfigFileError:
-        return None
 
 
 _MD_KEYS = ("kind", "study", "config_hash", "basin_hash", "rays_hash", "package_version",

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from passivewalk.presentation.report import config_source
 from passivewalk.study import paths as P
+from passivewalk.study.configio import config_source
 from passivewalk.study.plan import Plan
 
 __all__ = ["report_manifest", "manifest_files"]

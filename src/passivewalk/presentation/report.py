@@ -43,8 +43,9 @@ from passivewalk import __version__
 from passivewalk._files import write_text_atomic
 from passivewalk._fingerprint import fingerprint
 from passivewalk.presentation._report_html import (_Context, _Raw, _commit, _e, _table,
-                                                   config_source, file_provenance)
+                                                   file_provenance)
 from passivewalk.presentation._report_items import RENDER
+from passivewalk.study.configio import config_source
 from passivewalk.study.dataset import config_hash, git_info
 
 __all__ = ["REPORT_FORMAT", "KINDS", "SECTIONS", "config_source", "file_provenance",

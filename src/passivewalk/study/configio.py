@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import copy
 import os
-from typing import Any
+from typing import Any, Mapping
 
 import yaml
 
@@ -64,3 +64,14 @@ def _deep_update(base: dict, new: dict) -> None:
             _deep_update(base[k], v)
         else:
             base[k] = v
+
+
+def config_source(config: Mapping[str, Any], path: str | None = None) -> str | None:
+    """The config file's path (default ``config/config.yaml``) if the resolved
+    workflow config is that file's content (no ``--config`` overrides), else None
+    (the report then says so; the resolved config is in the report either way)."""
+    path = path or DEFAULT_CONFIG
+    try:
+        return path if load_config_yaml(path) == dict(config) else None
+    except ConfigFileError:
+        return None
