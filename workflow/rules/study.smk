@@ -46,7 +46,7 @@ rule spine:
         code=code("spine"),
     log:
         P.log("spine"),
-    threads: 1
+    threads: 2    # its two branches (up, down) at once: nothing else of the study can run yet
     conda:
         "../envs/passivewalk.yaml"
     script:
