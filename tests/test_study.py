@@ -115,6 +115,8 @@ def test_config_roundtrip(studies, tiny):
     ({"basins__b__b__coord": "psi"}, "a and b both perturb 'psi'"),
     ({"basins__b__a__stop": -0.01}, "basins.b.a (psi): stop -0.01 < start -0.005"),
     ({"basins__b__n_steps": 0}, "basins.b.n_steps: must be an integer >= 1"),
+    ({"studies__tiny__column_jobs": 0}, "column_jobs: must be >= 1"),
+    ({"studies__tiny__column_jobs": 1.5}, "column_jobs: must be an integer"),
 ])
 def test_bad_config_names_the_problem(edits, message):
     with pytest.raises(SC.StudyConfigError) as err:
@@ -150,6 +152,38 @@ def test_changed_seed_matches_solve_gait():
     assert rec["continuation_steps"] >= 1
     np.testing.assert_allclose([rec[n] for n in STATE_NAMES], ref.state, atol=1e-9)
     assert rec["max_abs_eigenvalue"] == pytest.approx(ref.max_abs_eigenvalue, abs=1e-9)
+
+
+@pytest.mark.parametrize("count, jobs, want", [
+    ((3, 3), None, 3), ((41, 41), None, 4), ((101, 101), None, 6), ((101, 101), 101, 101),
+    ((7, 5), 2, 2), ((3, 1), 8, 3), ((1, 50), None, 1)])
+def test_column_jobs_deal_every_column_once(count, jobs, want):
+    cfg = _cfg(studies__tiny__grid__0__count=count[0], studies__tiny__grid__1__count=count[1])
+    if jobs is not None:
+        cfg["studies"]["tiny"]["column_jobs"] = jobs
+    st = SP.load_studies(cfg)["tiny"]
+    assert st.n_jobs == want
+    dealt = [st.job_columns(k) for k in range(st.n_jobs)]
+    assert sorted(c for cols in dealt for c in cols) == list(range(st.n_cols))
+    assert all(cols == tuple(range(k, st.n_cols, want)) for k, cols in enumerate(dealt))
+    with pytest.raises(ValueError, match="column job"):
+        st.job_columns(st.n_jobs)
+    # the layout is no part of the computation: same hash, same job spec
+    assert st.config_hash == SP.load_studies(_cfg(
+        studies__tiny__grid__0__count=count[0],
+        studies__tiny__grid__1__count=count[1]))["tiny"].config_hash
+    assert SP.load_studies(BASE)["paper"].n_jobs == 1
+
+
+def test_grouping_columns_changes_no_row(tiny, spine):
+    """Columns 0 and 2 solved in one job (threads shared) give the rows of two
+    single-column jobs, in (col, row) order."""
+    both = SF.solve_columns(tiny, [2, 0], [spine[2], spine[0]], threads=2)
+    alone = SF.solve_column(tiny, 0, spine[0]) + SF.solve_column(tiny, 2, spine[2])
+    assert [(r["col"], r["row"]) for r in both] == [(c, j) for c in (0, 2) for j in range(3)]
+    assert all(_same(a, b) for a, b in zip(_strip(both), _strip(alone)))
+    with pytest.raises(ValueError, match="spine record is for col 0, not 2"):
+        SF.solve_columns(tiny, [2], [spine[0]])
 
 
 def test_spine_rows(tiny, spine):

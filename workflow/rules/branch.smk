@@ -8,6 +8,8 @@ wildcard_constraints:
 
 
 rule branch:
+    input:
+        warm=P.WARM,
     output:
         points=P.BRANCH_POINTS,
         events=P.BRANCH_EVENTS,
@@ -24,6 +26,8 @@ rule branch:
 
 
 rule boundary:
+    input:
+        warm=P.WARM,
     output:
         P.BOUNDARY,
     params:

@@ -2,6 +2,8 @@
 # columns: Study.job_columns) -> aggregate.
 # Every rule runs its job (passivewalk.jobs.registry) through JOB_SCRIPT; `code`
 # is the fingerprint of the code the job imports (a change reruns the rule).
+# priority 10: the grid chain is the longest path of a study, so it starts
+# first and the other rules (branches, basins, optimisation) fill the gaps.
 
 
 rule warm_cache:
@@ -11,6 +13,7 @@ rule warm_cache:
         code=code("warm_cache"),
     log:
         P.log("warm_cache"),
+    priority: 10
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
@@ -28,6 +31,7 @@ rule seed:
         code=code("seed"),
     log:
         P.log("seed"),
+    priority: 10
     threads: 1
     conda:
         "../envs/passivewalk.yaml"
@@ -46,6 +50,7 @@ rule spine:
         code=code("spine"),
     log:
         P.log("spine"),
+    priority: 10
     threads: 2    # its two branches (up, down) at once: nothing else of the study can run yet
     conda:
         "../envs/passivewalk.yaml"
@@ -65,6 +70,7 @@ rule column:
         code=code("column"),
     log:
         P.log("column"),
+    priority: 10
     threads: 1
     conda:
         "../envs/passivewalk.yaml"

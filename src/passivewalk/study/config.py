@@ -26,12 +26,16 @@ from passivewalk.study.schema import check_definition, default
 from passivewalk.study.dataset import FORMAT_VERSION, config_hash
 
 __all__ = ["StudyConfigError", "SolverSettings", "Axis", "Seed", "Target", "Study",
-           "POINTS_PER_JOB", "parse_study", "reproduce_studies"]
+           "POINTS_PER_JOB", "MIN_COLUMN_JOBS", "parse_study", "reproduce_studies"]
 
 #: Grid points per column job when a study does not set ``column_jobs``: a job
 #: then solves for long enough (~10 s) that its start-up (a Python process,
-#: imports, loading the compiled kernels: ~1-2 s) stays a small part of it.
+#: imports, loading the compiled kernels: ~1 s) stays a small part of it ...
 POINTS_PER_JOB = 2000
+#: ... but at least this many jobs (if there are as many columns): a point can
+#: cost 100 times another (the foot-shape map's ~0.3 s against ~3 ms), so a
+#: small grid of dear points still fans out over a few cores.
+MIN_COLUMN_JOBS = 4
 
 
 @dataclass(frozen=True)
@@ -152,11 +156,12 @@ class Study:
     @property
     def n_jobs(self) -> int:
         """Number of column jobs: ``column_jobs`` if set, else one job per
-        :data:`POINTS_PER_JOB` grid points (rounded up); never more than one job
-        per column."""
+        :data:`POINTS_PER_JOB` grid points (rounded up) and at least
+        :data:`MIN_COLUMN_JOBS`; never more than one job per column."""
         if self.column_jobs is not None:
             return min(self.column_jobs, self.n_cols)
-        return max(1, min(self.n_cols, -(-self.n_cols * self.n_rows // POINTS_PER_JOB)))
+        by_points = -(-self.n_cols * self.n_rows // POINTS_PER_JOB)
+        return min(self.n_cols, max(MIN_COLUMN_JOBS, by_points))
 
     def job_columns(self, job: int) -> tuple[int, ...]:
         """The columns of column job ``job`` (0-based): every ``n_jobs``-th column
