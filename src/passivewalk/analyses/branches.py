@@ -202,7 +202,8 @@ def walker_boundary(kind: str, param: str, q_name: str, q_values, preset: str = 
     dirs = (direction,) if direction else (1, -1)
     res = walker_branch(param, preset, changes, options=options,
                         settings=BranchSettings(max_points=max_points, directions=dirs,
-                                                follow_period_doubling=False))
+                                                follow_period_doubling=False,
+                                                count_points=False))
     cands = [e for e in res.events if e["type"] == kind and e["located"] and e["branch_id"] == 0]
     if not cands:
         return BoundaryCurve(kind, q_name, [], "lost",

@@ -12,10 +12,11 @@ from typing import Any, Mapping
 
 import pandas as pd
 
-from passivewalk import __version__
+from passivewalk import __version__, progress
 from passivewalk.analyses.branches import (STATE_NAMES, events_table, points_table, run_branch,
                                            walker_boundary)
 from passivewalk.jobs._common import as_study, job, job_fingerprint, log, write_frame
+from passivewalk.solvers.branchcore import BranchSettings
 from passivewalk.solvers.stepmap import Options
 from passivewalk.study.branches import BoundarySpec, BranchSpec
 from passivewalk.study.dataset import FORMAT_VERSION, git_info
@@ -52,11 +53,17 @@ def run_branch_job(spec: Mapping[str, Any], points_out: str, events_out: str, *,
     points (:func:`points_table`) and events (:func:`events_table`) as Parquet.  An
     exception of the numerics becomes a ``lost`` event with its reason."""
     b = BranchSpec.from_dict(spec)
+    # at most max_points per direction and per period-2 branch (one direction each)
+    bs = BranchSettings()
+    tracker = progress.track(b.max_points * (len(bs.directions) + bs.period_two_max_branches),
+                             log, label=f"branch {b.name} (regular points, at most)")
     try:
         points, events = run_branch(b.run_spec())
     except Exception as exc:  # failures are data
         log.exception("branch %s failed", b.name)
         points, events = [], [_lost_event(b.param, b.seed_value, f"{type(exc).__name__}: {exc}")]
+    finally:
+        tracker.finish()
     counts = pd.Series([e["type"] for e in events]).value_counts().to_dict() if events else {}
     log.info("branch %s along %s: %d points, events %s", b.name, b.param, len(points), counts)
     md = branch_metadata("branch_points", b.to_dict(), b.config_hash, n_points=len(points),
@@ -114,7 +121,11 @@ def run_boundary(spec: Mapping[str, Any], study_spec: Mapping[str, Any], output:
     q0 = float(seed.parameters().as_dict()[b.q])
     opts = Options(rtol=study.solver.rtol, atol=study.solver.atol, allow_scuff=True)
     halves = []
-    for path in b.q_paths(q0):
+    paths = b.q_paths(q0)
+    # a path's first point is the event located on the seed's branch, then one per q
+    tracker = progress.track(sum(max(len(p) - 1, 0) for p in paths), log,
+                             label=f"boundary {b.name} (points)")
+    for path in paths:
         half = "up" if path[-1] > q0 else "down"
         try:
             curve = walker_boundary(b.kind, b.param, b.q, path, seed.preset, dict(seed.changes),
@@ -127,6 +138,7 @@ def run_boundary(spec: Mapping[str, Any], study_spec: Mapping[str, Any], output:
         log.info("boundary %s %s: %d points, %s (%s)", b.name, half, len(curve.points),
                  curve.status, curve.reason)
         halves.append((half, curve))
+    tracker.finish()
     frame = boundary_frame(b, halves)
     md = branch_metadata("boundary", b.to_dict(), b.config_hash, study=study.name,
                          study_config_hash=study.config_hash,

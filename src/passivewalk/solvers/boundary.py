@@ -24,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 
+from passivewalk import progress
 from passivewalk.solvers.branch import (BranchProblem, BranchSettings, _correct, _Fail,
                                         _tangent, follow_branch)
 
@@ -63,7 +64,7 @@ def follow_boundary(make_problem: Callable[[float], BranchProblem], kind: str, e
     """
     settings = settings or BranchSettings()
     local = dataclasses.replace(settings, max_points=search_points, target=None,
-                                follow_period_doubling=False)
+                                follow_period_doubling=False, count_points=False)
     q_values = [float(q) for q in q_values]
     rec = dict(event, q=q_values[0], q_name=q_name)
     points = [rec]
@@ -102,5 +103,6 @@ def follow_boundary(make_problem: Callable[[float], BranchProblem], kind: str, e
                                  f"end, or change kind")
         biggest = max(biggest, abs(found["value"] - prev["value"]))
         points.append(dict(found, q=q, q_name=q_name))
+        progress.tick()             # one located boundary point
         prev = found
     return BoundaryCurve(kind, q_name, points, "ok", f"{len(points)} points")

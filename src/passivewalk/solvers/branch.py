@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from passivewalk import progress
 from passivewalk.solvers.bifurcation import SMOOTH_TESTS, is_neimark_sacker, locate_zero
 from passivewalk.solvers.branchcore import (Boundary, BranchProblem, BranchResult,  # noqa: F401
                                             BranchSettings, Iterated, MapResult, Point, _correct,
@@ -209,6 +210,8 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
             break
         points.append(_record(problem, new, branch_id, "regular", direction))
         n_pts += 1
+        if settings.count_points:
+            progress.tick()
         if new.iterations <= 3:
             ds = min(ds * settings.growth, settings.ds_max)
         cur = new

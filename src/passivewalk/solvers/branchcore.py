@@ -160,6 +160,9 @@ class BranchSettings:
     period_two_min_distance: float = 1e-7
     #: period-2 branches followed: from the period-doubling points nearest the seed
     period_two_max_branches: int = 2
+    #: each regular point advances the process's progress reporter
+    #: (:func:`passivewalk.progress.tick`; a no-op unless a job started one)
+    count_points: bool = True
 
     def __post_init__(self):
         if not (0 < self.ds_min <= self.ds0 <= self.ds_max):

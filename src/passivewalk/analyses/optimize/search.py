@@ -42,6 +42,7 @@ from typing import Callable
 import numpy as np
 
 from passivewalk.analyses.optimize.objective import Anchor, Evaluator, Problem, STATE_COLUMNS
+from passivewalk.progress import format_seconds
 from passivewalk.solvers.fixedpoint import find_fixed_point
 from passivewalk.solvers.stepmap import Walker
 
@@ -122,7 +123,7 @@ def _cma(x0, sigma0, seed, popsize, max_evals):
 
 
 class _Clock:
-    def __init__(self, budget_s, max_evals, progress, label, every=10.0):
+    def __init__(self, budget_s, max_evals, progress, label, every=5.0):
         self.t0 = time.perf_counter()
         self.budget_s, self.max_evals = budget_s, max_evals
         self.progress, self.label, self.every = progress, label, every
@@ -139,7 +140,13 @@ class _Clock:
         if self.progress is not None and (force or now - self.last >= self.every):
             self.last = now
             b = "none" if best is None else f"{best['max_abs_eigenvalue']:.5f}"
-            self.progress(f"{self.label}: {now - self.t0:6.1f} s, {n_evals} evaluations, "
+            dt = now - self.t0
+            rate = n_evals / dt if dt > 0 else math.nan
+            left = (self.max_evals - n_evals) / rate if rate > 0 else math.inf
+            if self.budget_s is not None:
+                left = min(left, self.budget_s - dt)
+            self.progress(f"{self.label}: {dt:6.1f} s, {n_evals}/{self.max_evals} evaluations, "
+                          f"{rate:.0f}/s, at most {format_seconds(left)} left, "
                           f"best feasible max|lambda| {b}{extra}")
 
 
