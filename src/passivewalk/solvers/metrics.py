@@ -20,7 +20,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from passivewalk.model.contact import contact_ratio, friction_ratio, heelstrike_impulse
 from passivewalk.model.dynamics import N_STATE, jit
@@ -30,6 +29,8 @@ __all__ = ["GaitMetrics", "gait_metrics", "DenseStance", "XATOL"]
 
 #: Time tolerance of the Brent refinement (non-dimensional time).
 XATOL = 1e-10
+#: Sampled local extrema refined per quantity (the lowest ones).
+N_BEST = 3
 
 
 @dataclass(frozen=True)
@@ -126,30 +127,134 @@ class DenseStance:
         return _dense_contact(self.F[j], self.y[j], s, self.p)
 
 
-def _locate(ds: DenseStance, T, V, sign, xatol, n_best=3):
-    """Least value of sign * f over the trajectory: candidates at the sampled local
-    minima (endpoints included), each refined by bounded Brent on its two neighbours."""
-    W = sign * V
-    n = len(W)
-    is_min = np.ones(n, dtype=bool)
-    is_min[1:] &= W[1:] <= W[:-1]
-    is_min[:-1] &= W[:-1] <= W[1:]
-    cand = np.flatnonzero(is_min)
-    cand = cand[np.argsort(W[cand])][:n_best]
-    which = 0 if sign > 0 else 1          # min of N, max of ratio
-    best_t, best_w = T[int(np.argmin(W))], float(np.min(W))
+@jit
+def _contact_at(rec_t, rec_y, rec_F, p, t, which):
+    """Normal force (which = 0) or friction ratio (which = 1) at time t on the dense
+    output (the segment as ``DenseStance.segment`` finds it)."""
+    n_seg = rec_F.shape[0]
+    j = np.searchsorted(rec_t[:n_seg + 1], t, side="right") - 1
+    j = min(max(j, 0), n_seg - 1)
+    s = (t - rec_t[j]) / (rec_t[j + 1] - rec_t[j])
+    N, r = _dense_contact(rec_F[j], rec_y[j], s, p)
+    return N if which == 0 else r
 
-    def fun(t):
-        return sign * ds.contact(t)[which]
 
-    for i in cand:
+@jit
+def _fminbound(rec_t, rec_y, rec_F, p, which, sign, lo, hi, xatol, maxfun):
+    """Least sign * contact quantity ``which`` on [lo, hi]: (t, value).
+
+    Brent's bounded minimiser (golden section + parabolic steps), step for step
+    the one of ``scipy.optimize.minimize_scalar(method="bounded")``: it stops when
+    the bracket around the best point is within 2 tol1 with tol1 = sqrt(2.2e-16)
+    |t| + xatol / 3, or after ``maxfun`` function evaluations."""
+    sqrt_eps = np.sqrt(2.2e-16)
+    golden_mean = 0.5 * (3.0 - np.sqrt(5.0))
+    a, b = lo, hi
+    fulc = a + golden_mean * (b - a)
+    nfc, xf = fulc, fulc
+    rat = 0.0
+    e = 0.0
+    x = xf
+    fx = sign * _contact_at(rec_t, rec_y, rec_F, p, x, which)
+    num = 1
+    ffulc = fx
+    fnfc = fx
+    xm = 0.5 * (a + b)
+    tol1 = sqrt_eps * abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    while abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+        golden = True
+        if abs(e) > tol1:           # try a parabolic fit
+            golden = False
+            r = (xf - nfc) * (fx - ffulc)
+            q = (xf - fulc) * (fx - fnfc)
+            pp = (xf - fulc) * q - (xf - nfc) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                pp = -pp
+            q = abs(q)
+            r = e
+            e = rat
+            if abs(pp) < abs(0.5 * q * r) and pp > q * (a - xf) and pp < q * (b - xf):
+                rat = (pp + 0.0) / q
+                x = xf + rat
+                if (x - a) < tol2 or (b - x) < tol2:
+                    rat = tol1 if xm - xf >= 0.0 else -tol1
+            else:
+                golden = True
+        if golden:                  # golden-section step
+            if xf >= xm:
+                e = a - xf
+            else:
+                e = b - xf
+            rat = golden_mean * e
+        si = 1.0 if rat >= 0.0 else -1.0
+        x = xf + si * max(abs(rat), tol1)
+        fu = sign * _contact_at(rec_t, rec_y, rec_F, p, x, which)
+        num += 1
+        if fu <= fx:
+            if x >= xf:
+                a = xf
+            else:
+                b = xf
+            fulc, ffulc = nfc, fnfc
+            nfc, fnfc = xf, fx
+            xf, fx = x, fu
+        else:
+            if x < xf:
+                a = x
+            else:
+                b = x
+            if fu <= fnfc or nfc == xf:
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = x, fu
+            elif fu <= ffulc or fulc == xf or fulc == nfc:
+                fulc, ffulc = x, fu
+        xm = 0.5 * (a + b)
+        tol1 = sqrt_eps * abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num >= maxfun:
+            break
+    return xf, fx
+
+
+@jit
+def _locate(rec_t, rec_y, rec_F, p, T, V, which, sign, xatol, n_best):
+    """Least value of sign * V(t) over the stance phase: (t, V).  Candidates are the
+    sampled local minima of sign * V (endpoints included), the ``n_best`` lowest
+    (ties: earlier first), each refined by ``_fminbound`` on its two neighbours."""
+    n = T.shape[0]
+    k_best = 0
+    for k in range(n):
+        if np.isnan(V[k]):          # NaN anywhere: NaN (as np.min would give)
+            return T[k], V[k]
+        if sign * V[k] < sign * V[k_best]:
+            k_best = k
+    best_t = T[k_best]
+    best_w = sign * V[k_best]
+    cand = np.empty(n, dtype=np.int64)
+    n_cand = 0
+    for k in range(n):
+        w = sign * V[k]
+        if (k == 0 or w <= sign * V[k - 1]) and (k == n - 1 or w <= sign * V[k + 1]):
+            cand[n_cand] = k
+            n_cand += 1
+    # the n_best lowest candidates, lowest first (insertion sort: stable)
+    for a in range(1, n_cand):
+        c = cand[a]
+        b = a - 1
+        while b >= 0 and sign * V[cand[b]] > sign * V[c]:
+            cand[b + 1] = cand[b]
+            b -= 1
+        cand[b + 1] = c
+    for a in range(min(n_best, n_cand)):
+        i = cand[a]
         lo, hi = T[max(i - 1, 0)], T[min(i + 1, n - 1)]
         if hi <= lo:
             continue
-        r = minimize_scalar(fun, bounds=(lo, hi), method="bounded",
-                            options={"xatol": xatol, "maxiter": 200})
-        if r.fun < best_w:
-            best_t, best_w = float(r.x), float(r.fun)
+        t, w = _fminbound(rec_t, rec_y, rec_F, p, which, sign, lo, hi, xatol, 200)
+        if w < best_w:
+            best_t, best_w = t, w
     return best_t, sign * best_w
 
 
@@ -161,9 +266,9 @@ def stance_metrics(ds: DenseStance, *, n_sample: int = 8,
     m = n_seg * n_sample + 1
     T, Nv, Rv = np.empty(m), np.empty(m), np.empty(m)
     _sample(ds.t, ds.y, ds.F, n_seg, n_sample, p, T, Nv, Rv)
-    tN, vN = _locate(ds, T, Nv, 1.0, xatol)
-    tR, vR = _locate(ds, T, Rv, -1.0, xatol)
-    return tN, vN, tR, vR
+    tN, vN = _locate(ds.t, ds.y, ds.F, p, T, Nv, 0, 1.0, xatol, N_BEST)
+    tR, vR = _locate(ds.t, ds.y, ds.F, p, T, Rv, 1, -1.0, xatol, N_BEST)
+    return float(tN), float(vN), float(tR), float(vR)
 
 
 def record_stance(walker, x, *, max_records: int | None = None):
