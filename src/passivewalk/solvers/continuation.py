@@ -45,10 +45,12 @@ class ContinuationResult:
 
 
 def path_parameters(p0: Parameters, p1: Parameters, s: float) -> Parameters:
+    """p0 + s (p1 - p0); exactly p1's values at s = 1 (a0 + (a1 - a0) can miss a1
+    by a rounding error, and the last gait of a path is reported at p1)."""
     a0, a1 = p0.as_array(), p1.as_array()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
-        return Parameters.from_array(a0 + s * (a1 - a0))
+        return Parameters.from_array(a1 if s == 1.0 else a0 + s * (a1 - a0))
 
 
 def _relative_change(p0: Parameters, p1: Parameters) -> float:
@@ -60,7 +62,8 @@ def _relative_change(p0: Parameters, p1: Parameters) -> float:
 def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0,
                   p1: Parameters, *, max_rel_step: float = 0.02, min_ds: float = 1e-4,
                   tol: float = 1e-12, jacobian: str = "exact", max_steps: int = 2000,
-                  progress: Callable[[float], None] | None = None) -> ContinuationResult:
+                  progress: Callable[[float], None] | None = None,
+                  start: FixedPointResult | None = None) -> ContinuationResult:
     """Follow the gait with state x0 at parameters p0 to parameters p1.
 
     max_rel_step : largest relative parameter change of a first step
@@ -68,10 +71,18 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
     Every intermediate fixed point is solved to ``tol`` (the final one too).
     At most ``max_steps`` attempted steps (successful or not), so it always ends.
     Returns the last gait reached; never raises for a lost branch.
+    start : the gait x0 already solved at p0 to ``tol`` (a converged
+        :class:`FixedPointResult` with its Jacobian, e.g. the previous gait along a
+        branch): used as the path's first point instead of solving it again (one
+        Newton solve, at least one step Jacobian, saved).  Its state is the start;
+        x0 is then ignored.
     """
     x0 = np.asarray(x0, dtype=float)
     total = _relative_change(p0, p1)
-    fp0 = find_fixed_point(make_model(p0), x0, tol=tol, jacobian=jacobian)
+    if start is not None and start.success and start.jacobian is not None:
+        fp0 = start
+    else:
+        fp0 = find_fixed_point(make_model(p0), x0, tol=tol, jacobian=jacobian)
     if not fp0.success:
         return ContinuationResult(fp0, p0, 0.0, 0, "not_reached",
                                   f"no gait at the starting parameters: {fp0.reason}")
