@@ -1,8 +1,9 @@
 """Per-gait cost of a grid study, piece by piece (by hand, warm compile cache).
 
-    PYTHONPATH=$PWD/src python benchmarks/bench_gait_cost.py [--repeats 20] [--points 41]
+    PYTHONPATH=$PWD/src python benchmarks/bench_gait_cost.py [--repeats 20] [--points 41] [--column-repeats 3]
 
-Prints milliseconds per gait (median of ``--repeats`` runs) for
+Prints milliseconds per gait (the best of ``--repeats`` runs: the machine is shared,
+and the least time is the one least disturbed by other processes) for
 
 - ``fixed_point``: Newton from a good guess (the paper's printed q*), with the
   Jacobian and eigenvalues at the converged gait;
@@ -12,13 +13,15 @@ Prints milliseconds per gait (median of ``--repeats`` runs) for
   located extrema), split into ``record_stance`` and the located extrema, the
   compiled path against the earlier pure-Python one (``scipy.optimize.
   minimize_scalar`` on ``DenseStance.contact``, kept here as the reference:
-  ``_python_stance_metrics``), with their ratio, on the same dense output;
+  ``_python_stance_metrics``), with their ratio, on the same dense output
+  (``sample_ms``: the compiled sampling, part of both);
 - ``column``: a grid column's path, ``--points`` W values from 0.25 to 0.65 at the
   paper's other parameters, outwards from the paper's W in both directions, each
   gait continued from the previous one (``continue_gait``) and then
   ``with_metrics`` -- what ``study.fanout.follow_branch`` does per grid point --
-  both with the initial re-solve at the previous gait (``start=None``, as before)
-  and with ``start=`` the previous gait (no re-solve); the rows of the two agree.
+  with the earlier Python metrics and the initial re-solve at the previous gait
+  (``start=None``: the path as it was), with the compiled metrics, and with
+  ``start=`` the previous gait as well (no re-solve); the rows of all three agree.
 
 Then the JSON object of all numbers.
 """
@@ -28,12 +31,14 @@ from __future__ import annotations
 import argparse
 import json
 import time
+import warnings
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
 from passivewalk import Walker, find_fixed_point, get_preset
 from passivewalk.solvers import metrics as M
+from passivewalk.model.parameters import ParameterWarning
 from passivewalk.solvers.continuation import continue_gait
 from passivewalk.solvers.fixedpoint import with_metrics
 from passivewalk.solvers.stepmap import Options
@@ -76,11 +81,16 @@ def _ms(fn, repeats):
         t0 = time.perf_counter()
         fn()
         out.append(time.perf_counter() - t0)
-    return 1e3 * float(np.median(out))
+    return 1e3 * float(np.min(out))
+
+
+def _best_column(pre, opts, n_points, reuse_start, repeats):
+    runs = [_column(pre, opts, n_points, reuse_start) for _ in range(repeats)]
+    return runs[0][0], min(sec for _, sec in runs)
 
 
 def _column(pre, opts, n_points, reuse_start):
-    """Gaits of a W column outwards from the paper's W: (rows, seconds, gaits)."""
+    """Gaits of a W column outwards from the paper's W: (rows, seconds)."""
     ws = np.linspace(0.25, 0.65, n_points)
     w0 = pre.params.W
     branches = [[w for w in ws if w >= w0], [w for w in ws if w < w0][::-1]]
@@ -106,6 +116,7 @@ def main() -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
     ap.add_argument("--points", type=int, default=41)
+    ap.add_argument("--column-repeats", type=int, default=3)
     args = ap.parse_args()
     pre = get_preset("coleman2001")
     opts = Options(allow_scuff=True)
@@ -122,6 +133,7 @@ def main() -> dict:
         "fixed_point_metrics_ms": _ms(lambda: find_fixed_point(w, x_guess, metrics=True), r),
         "gait_metrics_ms": _ms(lambda: w.gait_metrics(fp.state), r),
         "record_stance_ms": _ms(lambda: M.record_stance(w, fp.state), r),
+        "sample_ms": _ms(lambda: M._sample(ds.t, ds.y, ds.F, len(ds.F), 8, ds.p, *np.empty((3, 8 * len(ds.F) + 1))), r),
         "located_new_ms": _ms(lambda: M.stance_metrics(ds), r),
         "located_old_ms": _ms(lambda: _python_stance_metrics(ds), r),
         "located_new_vs_old_max_abs_diff": agree,
@@ -129,12 +141,21 @@ def main() -> dict:
     out["located_speedup"] = out["located_old_ms"] / out["located_new_ms"]
     out["gait_metrics_old_ms"] = out["record_stance_ms"] + out["located_old_ms"]
     _column(pre, opts, 5, True)
-    rows_a, sec_a = _column(pre, opts, args.points, False)
-    rows_b, sec_b = _column(pre, opts, args.points, True)
+    new_metrics = M.stance_metrics
+    M.stance_metrics = lambda ds, **kw: _python_stance_metrics(ds, **kw)   # as before
+    try:
+        rows_o, sec_o = _best_column(pre, opts, args.points, False, args.column_repeats)
+    finally:
+        M.stance_metrics = new_metrics
+    rows_a, sec_a = _best_column(pre, opts, args.points, False, args.column_repeats)
+    rows_b, sec_b = _best_column(pre, opts, args.points, True, args.column_repeats)
     n = len(rows_a)
     diff = max((float(np.max(np.abs(rows_a[k][0] - rows_b[k][0]))) for k in rows_a
                 if k in rows_b), default=float("nan"))
+    same_metrics = all(rows_o[k][2] == rows_a[k][2] for k in rows_a if k in rows_o)
     out.update({
+        "column_ms_per_gait_python_metrics_resolve_start": 1e3 * sec_o / max(len(rows_o), 1),
+        "column_python_vs_compiled_metrics_identical": same_metrics and sorted(rows_o) == sorted(rows_a),
         "column_gaits": n,
         "column_steps_per_gait": sum(v[3] for v in rows_a.values()) / max(n, 1),
         "column_ms_per_gait_resolve_start": 1e3 * sec_a / max(n, 1),
@@ -150,4 +171,6 @@ def main() -> dict:
 
 
 if __name__ == "__main__":
-    main()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        main()

@@ -5,11 +5,17 @@ One step is re-integrated with the step map's own integrator, recording its
 normal ground force N(t) and the friction ratio r(t) = |F_t| / N (force
 formulas: ``passivewalk.model.contact``) are sampled at ``n_sample`` + 1
 points per integrator step; every sampled local extremum (endpoints included)
-among the best few is then refined by a bounded Brent minimiser in time to
-``xatol`` = 1e-10 (so the extreme value is located far below 1e-8).  The values
-at the start and at the heelstrike are candidates too.  This costs one extra
-stance integration (~3 more RHS evaluations per step) plus ~1 ms: call it for a
-converged gait, not inside Newton iterations.
+among the best few (``N_BEST``) is then refined by a bounded Brent minimiser in
+time, compiled, step for step scipy's ``minimize_scalar(method="bounded")``
+with ``xatol`` = 1e-10: it ends with the bracket around the best point within
+2 (1.5e-8 |t| + xatol / 3), ~3e-8 in time at t ~ 1, and the extreme value
+(quadratic there) within ~1e-15.  The values at the start and at the heelstrike
+are candidates too.  Cost, measured at the paper's gait (benchmarks/
+bench_gait_cost.py, warm cache): one extra recorded stance integration (~0.26 ms)
+plus ~0.23 ms for the sampling (~0.16 ms) and the refinements -- 0.5 ms in all,
+against ~1.8 ms with the refinement in Python (scipy) before, and ~3 ms for
+the fixed point itself from a good guess.  Call it for a converged gait, not
+inside Newton iterations.
 
 The heelstrike's impulse friction ratio is |tangential impulse| / normal
 impulse, with the impulse the change of linear momentum (``heelstrike_impulse``).
@@ -27,10 +33,13 @@ from passivewalk.solvers import integrator as I
 
 __all__ = ["GaitMetrics", "gait_metrics", "DenseStance", "XATOL"]
 
-#: Time tolerance of the Brent refinement (non-dimensional time).
+#: Absolute part of the Brent refinement's time tolerance (non-dimensional time;
+#: the relative part is sqrt(2.2e-16) |t|, as in scipy's bounded minimiser).
 XATOL = 1e-10
 #: Sampled local extrema refined per quantity (the lowest ones).
 N_BEST = 3
+#: Function evaluations per refinement at most (scipy's ``maxiter``).
+MAXFUN = 200
 
 
 @dataclass(frozen=True)
@@ -128,101 +137,19 @@ class DenseStance:
 
 
 @jit
-def _contact_at(rec_t, rec_y, rec_F, p, t, which):
-    """Normal force (which = 0) or friction ratio (which = 1) at time t on the dense
-    output (the segment as ``DenseStance.segment`` finds it)."""
-    n_seg = rec_F.shape[0]
-    j = np.searchsorted(rec_t[:n_seg + 1], t, side="right") - 1
-    j = min(max(j, 0), n_seg - 1)
-    s = (t - rec_t[j]) / (rec_t[j + 1] - rec_t[j])
-    N, r = _dense_contact(rec_F[j], rec_y[j], s, p)
-    return N if which == 0 else r
+def _locate(rec_t, rec_y, rec_F, p, T, V, which, sign, xatol, n_best, maxfun):
+    """Least value of sign * V(t) over the stance phase: (t, V(t)).
 
-
-@jit
-def _fminbound(rec_t, rec_y, rec_F, p, which, sign, lo, hi, xatol, maxfun):
-    """Least sign * contact quantity ``which`` on [lo, hi]: (t, value).
-
-    Brent's bounded minimiser (golden section + parabolic steps), step for step
-    the one of ``scipy.optimize.minimize_scalar(method="bounded")``: it stops when
-    the bracket around the best point is within 2 tol1 with tol1 = sqrt(2.2e-16)
-    |t| + xatol / 3, or after ``maxfun`` function evaluations."""
-    sqrt_eps = np.sqrt(2.2e-16)
-    golden_mean = 0.5 * (3.0 - np.sqrt(5.0))
-    a, b = lo, hi
-    fulc = a + golden_mean * (b - a)
-    nfc, xf = fulc, fulc
-    rat = 0.0
-    e = 0.0
-    x = xf
-    fx = sign * _contact_at(rec_t, rec_y, rec_F, p, x, which)
-    num = 1
-    ffulc = fx
-    fnfc = fx
-    xm = 0.5 * (a + b)
-    tol1 = sqrt_eps * abs(xf) + xatol / 3.0
-    tol2 = 2.0 * tol1
-    while abs(xf - xm) > (tol2 - 0.5 * (b - a)):
-        golden = True
-        if abs(e) > tol1:           # try a parabolic fit
-            golden = False
-            r = (xf - nfc) * (fx - ffulc)
-            q = (xf - fulc) * (fx - fnfc)
-            pp = (xf - fulc) * q - (xf - nfc) * r
-            q = 2.0 * (q - r)
-            if q > 0.0:
-                pp = -pp
-            q = abs(q)
-            r = e
-            e = rat
-            if abs(pp) < abs(0.5 * q * r) and pp > q * (a - xf) and pp < q * (b - xf):
-                rat = (pp + 0.0) / q
-                x = xf + rat
-                if (x - a) < tol2 or (b - x) < tol2:
-                    rat = tol1 if xm - xf >= 0.0 else -tol1
-            else:
-                golden = True
-        if golden:                  # golden-section step
-            if xf >= xm:
-                e = a - xf
-            else:
-                e = b - xf
-            rat = golden_mean * e
-        si = 1.0 if rat >= 0.0 else -1.0
-        x = xf + si * max(abs(rat), tol1)
-        fu = sign * _contact_at(rec_t, rec_y, rec_F, p, x, which)
-        num += 1
-        if fu <= fx:
-            if x >= xf:
-                a = xf
-            else:
-                b = xf
-            fulc, ffulc = nfc, fnfc
-            nfc, fnfc = xf, fx
-            xf, fx = x, fu
-        else:
-            if x < xf:
-                a = x
-            else:
-                b = x
-            if fu <= fnfc or nfc == xf:
-                fulc, ffulc = nfc, fnfc
-                nfc, fnfc = x, fu
-            elif fu <= ffulc or fulc == xf or fulc == nfc:
-                fulc, ffulc = x, fu
-        xm = 0.5 * (a + b)
-        tol1 = sqrt_eps * abs(xf) + xatol / 3.0
-        tol2 = 2.0 * tol1
-        if num >= maxfun:
-            break
-    return xf, fx
-
-
-@jit
-def _locate(rec_t, rec_y, rec_F, p, T, V, which, sign, xatol, n_best):
-    """Least value of sign * V(t) over the stance phase: (t, V).  Candidates are the
-    sampled local minima of sign * V (endpoints included), the ``n_best`` lowest
-    (ties: earlier first), each refined by ``_fminbound`` on its two neighbours."""
+    V : samples at times T of the normal force (which = 0) or the friction ratio
+    (which = 1).  Candidates are the sampled local minima of sign * V (endpoints
+    included); the ``n_best`` lowest (ties: earlier first) are each refined on
+    their two neighbouring samples by Brent's bounded minimiser (golden section
+    + parabolic steps) on the dense output, step for step the one of
+    ``scipy.optimize.minimize_scalar(method="bounded")``: it stops when the
+    bracket around the best point is within 2 tol1, tol1 = sqrt(2.2e-16) |t| +
+    xatol / 3, or after ``maxfun`` evaluations.  One function on purpose: every
+    compiled layer above the contact force costs compile time at a cold start.
+    """
     n = T.shape[0]
     k_best = 0
     for k in range(n):
@@ -240,21 +167,93 @@ def _locate(rec_t, rec_y, rec_F, p, T, V, which, sign, xatol, n_best):
             cand[n_cand] = k
             n_cand += 1
     # the n_best lowest candidates, lowest first (insertion sort: stable)
-    for a in range(1, n_cand):
-        c = cand[a]
-        b = a - 1
-        while b >= 0 and sign * V[cand[b]] > sign * V[c]:
-            cand[b + 1] = cand[b]
-            b -= 1
-        cand[b + 1] = c
-    for a in range(min(n_best, n_cand)):
-        i = cand[a]
-        lo, hi = T[max(i - 1, 0)], T[min(i + 1, n - 1)]
-        if hi <= lo:
+    for u in range(1, n_cand):
+        c = cand[u]
+        v = u - 1
+        while v >= 0 and sign * V[cand[v]] > sign * V[c]:
+            cand[v + 1] = cand[v]
+            v -= 1
+        cand[v + 1] = c
+    n_seg = rec_F.shape[0]
+    sqrt_eps = np.sqrt(2.2e-16)
+    golden_mean = 0.5 * (3.0 - np.sqrt(5.0))
+    for u in range(min(n_best, n_cand)):
+        i = cand[u]
+        a, b = T[max(i - 1, 0)], T[min(i + 1, n - 1)]
+        if b <= a:
             continue
-        t, w = _fminbound(rec_t, rec_y, rec_F, p, which, sign, lo, hi, xatol, 200)
-        if w < best_w:
-            best_t, best_w = t, w
+        fulc = a + golden_mean * (b - a)
+        nfc, xf, x = fulc, fulc, fulc
+        rat = 0.0
+        e = 0.0
+        fx = ffulc = fnfc = 0.0
+        num = 0
+        while True:
+            # sign * quantity at x: segment j = last with rec_t[j] <= x, clipped to
+            # 0..n_seg - 1 (bisection), as ``DenseStance.segment``
+            jl, jh = 0, n_seg
+            while jh - jl > 1:
+                jm = (jl + jh) // 2
+                if rec_t[jm] <= x:
+                    jl = jm
+                else:
+                    jh = jm
+            sj = (x - rec_t[jl]) / (rec_t[jl + 1] - rec_t[jl])
+            Nx, Rx = _dense_contact(rec_F[jl], rec_y[jl], sj, p)
+            fu = sign * (Nx if which == 0 else Rx)
+            num += 1
+            if num == 1:
+                fx = ffulc = fnfc = fu
+            elif fu <= fx:
+                if x >= xf:
+                    a = xf
+                else:
+                    b = xf
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = xf, fx
+                xf, fx = x, fu
+            else:
+                if x < xf:
+                    a = x
+                else:
+                    b = x
+                if fu <= fnfc or nfc == xf:
+                    fulc, ffulc = nfc, fnfc
+                    nfc, fnfc = x, fu
+                elif fu <= ffulc or fulc == xf or fulc == nfc:
+                    fulc, ffulc = x, fu
+            xm = 0.5 * (a + b)
+            tol1 = sqrt_eps * abs(xf) + xatol / 3.0
+            tol2 = 2.0 * tol1
+            if num > 1 and num >= maxfun:
+                break
+            if not abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+                break
+            golden = True
+            if abs(e) > tol1:           # try a parabolic step
+                golden = False
+                r = (xf - nfc) * (fx - ffulc)
+                q = (xf - fulc) * (fx - fnfc)
+                pp = (xf - fulc) * q - (xf - nfc) * r
+                q = 2.0 * (q - r)
+                if q > 0.0:
+                    pp = -pp
+                q = abs(q)
+                r = e
+                e = rat
+                if abs(pp) < abs(0.5 * q * r) and pp > q * (a - xf) and pp < q * (b - xf):
+                    rat = (pp + 0.0) / q
+                    x = xf + rat
+                    if (x - a) < tol2 or (b - x) < tol2:
+                        rat = tol1 if xm - xf >= 0.0 else -tol1
+                else:
+                    golden = True
+            if golden:                  # golden-section step
+                e = (a - xf) if xf >= xm else (b - xf)
+                rat = golden_mean * e
+            x = xf + (1.0 if rat >= 0.0 else -1.0) * max(abs(rat), tol1)
+        if fx < best_w:
+            best_t, best_w = xf, fx
     return best_t, sign * best_w
 
 
@@ -266,8 +265,8 @@ def stance_metrics(ds: DenseStance, *, n_sample: int = 8,
     m = n_seg * n_sample + 1
     T, Nv, Rv = np.empty(m), np.empty(m), np.empty(m)
     _sample(ds.t, ds.y, ds.F, n_seg, n_sample, p, T, Nv, Rv)
-    tN, vN = _locate(ds.t, ds.y, ds.F, p, T, Nv, 0, 1.0, xatol, N_BEST)
-    tR, vR = _locate(ds.t, ds.y, ds.F, p, T, Rv, 1, -1.0, xatol, N_BEST)
+    tN, vN = _locate(ds.t, ds.y, ds.F, p, T, Nv, 0, 1.0, xatol, N_BEST, MAXFUN)
+    tR, vR = _locate(ds.t, ds.y, ds.F, p, T, Rv, 1, -1.0, xatol, N_BEST, MAXFUN)
     return float(tN), float(vN), float(tR), float(vR)
 
 
