@@ -6,6 +6,7 @@ while c rises past its fold must end in 'not_reached', never reach the target
 on the upper branch.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -237,3 +238,50 @@ def test_crossing_end_fields_and_reached_reason():
     model, x0 = _monotone()
     ok = continue_gait(model, p0, x0, p1)
     assert ok.reason == f"reached in {ok.steps} steps" and len(ok.path) == ok.steps + 1
+
+
+def test_path_ends_exactly_at_the_target_parameters():
+    """a0 + 1 (a1 - a0) can miss a1 by a rounding error (0.816 -> 0.003 does); the path's
+    last point, where the last gait is solved, is the target itself."""
+    from passivewalk.solvers.continuation import path_parameters
+    P0 = get_preset("coleman2001").params
+    a, b = P0.replace(R1=0.816), P0.replace(R1=0.003)
+    assert 0.816 + (0.003 - 0.816) != 0.003
+    assert path_parameters(a, b, 1.0) == b
+    assert path_parameters(a, b, 0.0) == a
+    assert path_parameters(a, b, 0.5).R1 == pytest.approx(0.4095, abs=1e-15)
+
+
+def _counting(model_cls):
+    calls = {"jac": 0}
+
+    class Counted(model_cls):
+        def step_jacobian(self, x, **kw):
+            calls["jac"] += 1
+            return super().step_jacobian(x, **kw)
+    return Counted, calls
+
+
+def test_start_reuses_the_solved_gait_without_changing_the_path():
+    """``start=`` (the gait already solved at p0, as along a branch) skips the initial
+    Newton solve: one step Jacobian fewer, and the very same path and end gait."""
+    from passivewalk.solvers.fixedpoint import find_fixed_point
+    model, x0 = _monotone()
+    P0 = get_preset("coleman2001").params
+    a, b = P0.replace(alpha=0.01), P0.replace(alpha=0.03)
+    Counted, calls = _counting(model)
+    fp0 = find_fixed_point(Counted(a), x0)
+    assert fp0.success
+    calls["jac"] = 0
+    plain = continue_gait(Counted, a, fp0.state, b)
+    n_plain, calls["jac"] = calls["jac"], 0
+    reused = continue_gait(Counted, a, fp0.state, b, start=fp0)
+    assert plain.status == reused.status == "ok"
+    assert calls["jac"] == n_plain - 1
+    assert reused.fixed_point.state.tolist() == plain.fixed_point.state.tolist()
+    assert [s for s, *_ in reused.path] == [s for s, *_ in plain.path]
+    # a start that did not converge is solved again, as without it
+    bad = dataclasses.replace(fp0, status="not_converged")
+    calls["jac"] = 0
+    again = continue_gait(Counted, a, fp0.state, b, start=bad)
+    assert calls["jac"] == n_plain and again.fixed_point.state.tolist() == plain.fixed_point.state.tolist()
