@@ -21,7 +21,10 @@ and the least time is the one least disturbed by other processes) for
   ``with_metrics`` -- what ``study.fanout.follow_branch`` does per grid point --
   with the earlier Python metrics and the initial re-solve at the previous gait
   (``start=None``: the path as it was), with the compiled metrics, and with
-  ``start=`` the previous gait as well (no re-solve); the rows of all three agree.
+  ``start=`` the previous gait as well (no re-solve) -- the gaits of these three
+  agree to the last bit --, and also with ``reuse_jacobian=True`` (each corrector
+  starts from the last gait's Jacobian), whose gaits agree to the Newton
+  tolerance (printed: the largest differences).
 
 Then the JSON object of all numbers.
 """
@@ -84,12 +87,12 @@ def _ms(fn, repeats):
     return 1e3 * float(np.min(out))
 
 
-def _best_column(pre, opts, n_points, reuse_start, repeats):
-    runs = [_column(pre, opts, n_points, reuse_start) for _ in range(repeats)]
+def _best_column(pre, opts, n_points, reuse_start, repeats, **kw):
+    runs = [_column(pre, opts, n_points, reuse_start, **kw) for _ in range(repeats)]
     return runs[0][0], min(sec for _, sec in runs)
 
 
-def _column(pre, opts, n_points, reuse_start):
+def _column(pre, opts, n_points, reuse_start, **kw):
     """Gaits of a W column outwards from the paper's W: (rows, seconds)."""
     ws = np.linspace(0.25, 0.65, n_points)
     w0 = pre.params.W
@@ -103,13 +106,23 @@ def _column(pre, opts, n_points, reuse_start):
         for w in br:
             p = pre.params.replace(W=float(w))
             cont = continue_gait(make, p_prev, fp_prev.state, p,
-                                 start=fp_prev if reuse_start else None)
+                                 start=fp_prev if reuse_start else None, **kw)
             if not cont.success:
                 break
             fp = with_metrics(make(p), cont.fixed_point)
             rows[float(w)] = (fp.state, fp.max_abs_eigenvalue, fp.metrics, cont.steps)
             p_prev, fp_prev = p, fp
     return rows, time.perf_counter() - t0
+
+
+def _metric_diff(rows_a, rows_b, times):
+    """Largest difference of the located values (times=False) or of their times."""
+    out = 0.0
+    for k in rows_a:
+        if k in rows_b:
+            a, b = rows_a[k][2].as_dict(), rows_b[k][2].as_dict()
+            out = max([out] + [abs(a[n] - b[n]) for n in a if n.startswith("t_") == times])
+    return out
 
 
 def main() -> dict:
@@ -149,6 +162,8 @@ def main() -> dict:
         M.stance_metrics = new_metrics
     rows_a, sec_a = _best_column(pre, opts, args.points, False, args.column_repeats)
     rows_b, sec_b = _best_column(pre, opts, args.points, True, args.column_repeats)
+    rows_c, sec_c = _best_column(pre, opts, args.points, True, args.column_repeats,
+                                 reuse_jacobian=True)
     n = len(rows_a)
     diff = max((float(np.max(np.abs(rows_a[k][0] - rows_b[k][0]))) for k in rows_a
                 if k in rows_b), default=float("nan"))
@@ -161,7 +176,16 @@ def main() -> dict:
         "column_ms_per_gait_resolve_start": 1e3 * sec_a / max(n, 1),
         "column_ms_per_gait_reuse_start": 1e3 * sec_b / max(len(rows_b), 1),
         "column_reuse_vs_resolve_max_state_diff": diff,
-        "column_same_gaits": sorted(rows_a) == sorted(rows_b),
+        "column_same_gaits": sorted(rows_a) == sorted(rows_b) == sorted(rows_c),
+        "column_ms_per_gait_reuse_start_and_jacobian": 1e3 * sec_c / max(len(rows_c), 1),
+        "column_reuse_jacobian_max_state_diff": max(
+            (float(np.max(np.abs(rows_a[k][0] - rows_c[k][0]))) for k in rows_a if k in rows_c),
+            default=float("nan")),
+        "column_reuse_jacobian_max_eig_diff": max(
+            (abs(rows_a[k][1] - rows_c[k][1]) for k in rows_a if k in rows_c),
+            default=float("nan")),
+        "column_reuse_jacobian_max_metric_value_diff": _metric_diff(rows_a, rows_c, False),
+        "column_reuse_jacobian_max_metric_time_diff": _metric_diff(rows_a, rows_c, True),
     })
     width = max(map(len, out))
     for k, v in out.items():

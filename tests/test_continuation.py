@@ -285,3 +285,22 @@ def test_start_reuses_the_solved_gait_without_changing_the_path():
     calls["jac"] = 0
     again = continue_gait(Counted, a, fp0.state, b, start=bad)
     assert calls["jac"] == n_plain and again.fixed_point.state.tolist() == plain.fixed_point.state.tolist()
+
+
+def test_reuse_jacobian_saves_one_jacobian_per_step_and_reaches_the_same_gait():
+    from passivewalk.solvers.fixedpoint import find_fixed_point
+    model, x0 = _monotone()
+    P0 = get_preset("coleman2001").params
+    a, b = P0.replace(alpha=0.01), P0.replace(alpha=0.03)
+    Counted, calls = _counting(model)
+    fp0 = find_fixed_point(Counted(a), x0)
+    calls["jac"] = 0
+    plain = continue_gait(Counted, a, fp0.state, b, start=fp0)
+    n_plain, calls["jac"] = calls["jac"], 0
+    reused = continue_gait(Counted, a, fp0.state, b, start=fp0, reuse_jacobian=True)
+    assert plain.status == reused.status == "ok" and reused.steps == plain.steps >= 2
+    assert calls["jac"] == n_plain - plain.steps      # one per corrector saved
+    np.testing.assert_allclose(reused.fixed_point.state, plain.fixed_point.state, rtol=0,
+                               atol=1e-11)
+    np.testing.assert_allclose(reused.fixed_point.jacobian, plain.fixed_point.jacobian,
+                               rtol=0, atol=1e-10)

@@ -138,3 +138,38 @@ def test_newton_line_search_rescues_an_overshooting_start():
     fp = find_fixed_point(_Atan(), x0, max_iter=40)
     assert fp.success, fp.reason
     assert np.max(np.abs(fp.state)) <= 1e-12
+
+
+class _CountingWalker(Walker):
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self.n_jac = 0
+
+    def step_jacobian(self, x, **kw):
+        self.n_jac += 1
+        return super().step_jacobian(x, **kw)
+
+
+@pytest.mark.parametrize("which", ["nearby", "zero", "nonfinite"])
+def test_jacobian_guess_starts_the_chord_steps(preset, gait, which):
+    """A nearby gait's Jacobian (here: the paper's gait's, for W + 0.01) replaces the one
+    at the guess: the same fixed point to the tolerance, one step Jacobian fewer, and the
+    Jacobian returned is still the one at the final iterate.  A useless guess (zero: the
+    plain fixed-point iteration, which does not cut the residual tenfold) is refreshed;
+    a non-finite one is ignored."""
+    params = preset.params.replace(W=preset.params.W + 0.01)
+    J0 = {"nearby": gait.jacobian, "zero": np.zeros((8, 8)),
+          "nonfinite": np.full((8, 8), np.nan)}[which]
+    plain_w, guess_w = _CountingWalker(params), _CountingWalker(params)
+    plain = find_fixed_point(plain_w, gait.state)
+    got = find_fixed_point(guess_w, gait.state, jacobian_guess=J0)
+    assert plain.success and got.success, (plain.reason, got.reason)
+    assert np.max(np.abs(got.state - plain.state)) <= 1e-11
+    if which == "nearby":
+        assert guess_w.n_jac == plain_w.n_jac - 1
+    elif which == "zero":
+        assert guess_w.n_jac >= plain_w.n_jac
+    else:
+        assert guess_w.n_jac == plain_w.n_jac and got.state.tolist() == plain.state.tolist()
+    r = guess_w.step_jacobian(got.state, ground_tol=np.inf)
+    np.testing.assert_allclose(got.jacobian, r.jacobian, rtol=0, atol=1e-13)

@@ -63,7 +63,8 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
                   p1: Parameters, *, max_rel_step: float = 0.02, min_ds: float = 1e-4,
                   tol: float = 1e-12, jacobian: str = "exact", max_steps: int = 2000,
                   progress: Callable[[float], None] | None = None,
-                  start: FixedPointResult | None = None) -> ContinuationResult:
+                  start: FixedPointResult | None = None,
+                  reuse_jacobian: bool = False) -> ContinuationResult:
     """Follow the gait with state x0 at parameters p0 to parameters p1.
 
     max_rel_step : largest relative parameter change of a first step
@@ -76,6 +77,10 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
         branch): used as the path's first point instead of solving it again (one
         Newton solve, at least one step Jacobian, saved).  Its state is the start;
         x0 is then ignored.
+    reuse_jacobian : start each corrector's chord steps from the last gait's
+        Jacobian instead of one evaluated at the prediction (one step Jacobian
+        saved per step; the gaits agree with the default to the Newton
+        tolerance, not to the last bit).
     """
     x0 = np.asarray(x0, dtype=float)
     total = _relative_change(p0, p1)
@@ -118,7 +123,8 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
             fp_try = None
         else:
             fp_try = find_fixed_point(make_model(params), guess, tol=tol, jacobian=jacobian,
-                                      max_iter=12)
+                                      max_iter=12,
+                                      jacobian_guess=fp.jacobian if reuse_jacobian else None)
             if not fp_try.success:
                 last_reason = fp_try.reason
         if fp_try is not None and fp_try.success and secant:

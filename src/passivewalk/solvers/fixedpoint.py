@@ -125,7 +125,8 @@ def _result(x, r, J, res, it, status, reason, method, t_start, with_eigs=True):
 
 def find_fixed_point(model: StepMapModel, x0, *, tol: float = 1e-12, max_iter: int = 30,
                      jacobian: str = "exact", fd_step: float = DEFAULT_FD_STEP,
-                     metrics: bool = False) -> FixedPointResult:
+                     metrics: bool = False,
+                     jacobian_guess: np.ndarray | None = None) -> FixedPointResult:
     """Newton's method on F(x) = P(x) - x from the guess x0.
 
     Each Newton iteration solves (J - I) dx = -F with J the Jacobian of P
@@ -137,8 +138,12 @@ def find_fixed_point(model: StepMapModel, x0, *, tol: float = 1e-12, max_iter: i
     come back as a status, never an exception.
     ``metrics=True``: also locate the converged gait's contact loads (one extra
     recorded step, ``model.gait_metrics``), in ``result.metrics``.
+    ``jacobian_guess``: an (8, 8) Jacobian of P near x0 (a nearby gait's, as in
+    continuation) for the first chord steps instead of one evaluated at x0 (one
+    step Jacobian saved); like any reused Jacobian it is refreshed at the
+    iterate as soon as a step fails to cut the residual tenfold.
     """
-    fp = _find_fixed_point(model, x0, tol, max_iter, jacobian, fd_step)
+    fp = _find_fixed_point(model, x0, tol, max_iter, jacobian, fd_step, jacobian_guess)
     return with_metrics(model, fp) if metrics else fp
 
 
@@ -150,15 +155,21 @@ def with_metrics(model: StepMapModel, fp: FixedPointResult) -> FixedPointResult:
     return fp
 
 
-def _find_fixed_point(model, x0, tol, max_iter, jacobian, fd_step) -> FixedPointResult:
+def _find_fixed_point(model, x0, tol, max_iter, jacobian, fd_step,
+                      jacobian_guess=None) -> FixedPointResult:
     t_start = time.perf_counter()
     x = np.asarray(x0, dtype=float).copy()
     if x.shape != (8,) or not np.all(np.isfinite(x)):
         return FixedPointResult(x, np.nan, None, None, np.inf, 0, "invalid_state",
                                 "initial guess must be 8 finite numbers",
                                 jacobian_method=jacobian)
-    J, r = _evaluate(model, x, jacobian, fd_step)
-    J_at_x = True          # is J the Jacobian at x itself (not a reused one)?
+    if jacobian_guess is not None and np.shape(jacobian_guess) == (8, 8) \
+            and np.all(np.isfinite(jacobian_guess)):
+        J, r = np.array(jacobian_guess, dtype=float), model.step(x, ground_tol=np.inf)
+        J_at_x = False
+    else:
+        J, r = _evaluate(model, x, jacobian, fd_step)
+        J_at_x = True      # is J the Jacobian at x itself (not a reused one)?
     it = 0
     while True:
         if r is None or not r.success or (J is None and J_at_x):
