@@ -265,6 +265,7 @@ def stance_metrics(ds: DenseStance, *, n_sample: int = 8,
     m = n_seg * n_sample + 1
     T, Nv, Rv = np.empty(m), np.empty(m), np.empty(m)
     _sample(ds.t, ds.y, ds.F, n_seg, n_sample, p, T, Nv, Rv)
+    xatol = float(xatol)            # one compiled signature
     tN, vN = _locate(ds.t, ds.y, ds.F, p, T, Nv, 0, 1.0, xatol, N_BEST, MAXFUN)
     tR, vR = _locate(ds.t, ds.y, ds.F, p, T, Rv, 1, -1.0, xatol, N_BEST, MAXFUN)
     return float(tN), float(vN), float(tR), float(vR)
