@@ -65,6 +65,7 @@ def follow_branch(study: Study, start_params: Parameters, start_state: np.ndarra
         return Walker(p, options)
 
     p_prev, x_prev, prev_label = start_params, np.asarray(start_state, float), start_label
+    fp_prev = None          # the previous gait solved here (with its Jacobian): not again
     lost: str | None = None
     out = []
     for t in targets:
@@ -81,14 +82,15 @@ def follow_branch(study: Study, start_params: Parameters, start_state: np.ndarra
                 lost = f"branch lost at {t.label}: invalid parameters there ({exc})"
             else:
                 cont = continue_gait(make, p_prev, x_prev, p, max_rel_step=solver.max_rel_step,
-                                     min_ds=solver.min_ds, tol=solver.newton_tol)
+                                     min_ds=solver.min_ds, tol=solver.newton_tol,
+                                     start=fp_prev)
                 dt = time.perf_counter() - t0
                 if cont.success:
                     fp = with_metrics(make(p), cont.fixed_point)
                     rec = gait_record(study, t, fp, "ok",
                                   f"{fp.reason}; continued from {prev_label} in "
                                   f"{cont.steps} steps", steps=cont.steps, seconds=dt)
-                    p_prev, x_prev, prev_label = p, fp.state, t.label
+                    p_prev, x_prev, prev_label, fp_prev = p, fp.state, t.label, fp
                 else:
                     rec = gait_record(study, t, None, "not_reached",
                                   f"from {prev_label}: {cont.reason}", steps=cont.steps,
