@@ -7,9 +7,10 @@ variant once per session (module-scoped fixtures):
   its aggregated studies and its basin slice are compared with the committed
   expected results (.test/expected/*.csv: rows sorted, floats to 1e-9);
 * run B: ``--cores 1``, killed (SIGKILL of the whole process group) in the
-  middle of a column job, unlocked and rerun: no partial Parquet after the
-  kill, the rerun computes only what is missing, and the final content is
-  identical to run A's (a second run, other core count, same bytes of data);
+  middle of a column job, unlocked and rerun (both: the studies' aggregates,
+  the grid chain the kill interrupts): no partial Parquet after the kill, the
+  rerun computes only what is missing, and the final content is identical to
+  run A's (a second run, other core count, same bytes of data);
 * a dry run of the default config, ``--lint``, and bad configs that must fail
   before any job runs, naming the problem;
 * the query examples of docs/workflow.md (and README.md, once copied there);
@@ -129,10 +130,13 @@ def run_a(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def run_b(tmp_path_factory, run_a):
-    """--cores 1, SIGKILLed mid-job, then unlocked and rerun to completion."""
+    """--cores 1, SIGKILLed mid-job, then unlocked and rerun to completion -- of the
+    studies' aggregates, the part of the workflow the kill interrupts (the grid
+    chain runs first); the rest is run A's business."""
     d = _workdir(tmp_path_factory, "run_b")
+    targets = [P.STUDY.format(study=s) for s in _studies()]
     cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-           "--directory", str(d), "--cores", "1"]
+           "--directory", str(d), "--cores", "1", *targets]
     out = open(d / "interrupted.out", "w")
     proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
     logs = d / "logs" / "tiny"
@@ -165,7 +169,7 @@ def run_b(tmp_path_factory, run_a):
     r = snakemake(d, "--unlock")
     assert r.returncode == 0, r.stderr[-2000:]
     t0 = time.perf_counter()
-    r = snakemake(d, "--cores", "1")
+    r = snakemake(d, "--cores", "1", *targets)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     print(f"run B rerun (--cores 1): {time.perf_counter() - t0:.1f} s")
     state["rerun_stdout"] = r.stdout + r.stderr
