@@ -5,9 +5,11 @@
 Writes a config with one study, an alpha x W grid of ``count`` x ``count``
 gaits around the paper's (alpha 0.02-0.10, W 0.25-0.65, as the default
 study's alpha_W map), ``figures: false`` and nothing else, into a new
-working directory; warms the compile cache there first (the ``warm_cache``
-rule, not timed: a first start is measured by ``benchmarks/cold_start.py``),
-then times ``snakemake --cores N`` for the rest and reports, from that one run:
+working directory; fills the compile cache first (the ``warm_cache`` rule in a
+scratch directory, not timed: a first start is measured by
+``benchmarks/cold_start.py``), then times ``snakemake --cores N`` -- every job
+of the study, ``warm_cache`` (now loading the kernels) included -- and reports,
+from that one run:
 
 * ``wall_s`` -- the timed Snakemake run, start to finish;
 * ``gait_cpu_s`` -- the sum of the dataset's ``seconds`` column (each grid
@@ -56,9 +58,12 @@ def _snakemake(workdir: Path, cores: int, *targets: str) -> subprocess.Completed
 
 
 def run(count: int, cores: int, column_jobs: int | None, workdir: Path) -> dict:
-    (workdir / "config").mkdir(parents=True, exist_ok=True)
-    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(_config(count, column_jobs)))
-    r = _snakemake(workdir, cores, "results/warm-cache.json")
+    for d in (workdir, workdir / "warm-up"):
+        (d / "config").mkdir(parents=True, exist_ok=True)
+        (d / "config" / "config.yaml").write_text(yaml.safe_dump(_config(count, column_jobs)))
+    # Compile (if the cache is cold) in a scratch directory: the timed run then
+    # runs every job, warm_cache included, with the kernels already on disk.
+    r = _snakemake(workdir / "warm-up", cores, "results/warm-cache.json")
     if r.returncode:
         raise SystemExit(f"warm-up failed:\n{r.stderr[-3000:]}")
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
