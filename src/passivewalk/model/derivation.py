@@ -151,6 +151,21 @@ def derive():
     Kpre = pre.jacobian(uvec)
     Kpost = post.jacobian(uvec)
 
+    # Heading invariance: the slope normal is e_z, so every position, velocity and
+    # angular momentum above is Rz(phi) times its value at phi = 0.  Hence M, the
+    # velocity-dependent part of F and the impact momenta in the yaw frame (world axes
+    # turned by phi about e_z) do not depend on phi at all: evaluate them at phi = 0
+    # (exact, and far fewer operations).  Only gravity seen from the yaw frame,
+    # g_yaw = Rz(phi)^T g, depends on phi.  The impact relation Kpost u' = S Kpre u
+    # holds in yaw axes too (the mirror maps Rz(phi) to Rz(-phi)).
+    Fgrav = (JvA.T + JvB.T) * g
+    g_yaw = Rz(phi).T * g
+    Fgrav_yaw = (JvA.subs(phi, 0).T + JvB.subs(phi, 0).T) * g_yaw
+    Mmat = Mmat.subs(phi, 0)
+    Fvec = (Fvec - Fgrav).subs(phi, 0) + Fgrav_yaw
+    Kpre = Kpre.subs(phi, 0)
+    Kpost = Kpost.subs(phi, 0)
+
     # Contact force on the stance foot: sum m a_G - sum m g.
     udv = sp.Matrix(ud)
     aGA = JvA * udv + bvA
@@ -191,10 +206,10 @@ DOCS = {
     "swing_height": "Height h_sw of the swing foot's lowest point above the slope; out shape (1,).",
     "swing_height_rate": "d h_sw / dt; out shape (1,).",
     "impact_pre": ("K (4, 4): [total angular momentum about the swing contact point P_B "
-                   "(world x, y, z); stance leg's angular momentum about the hinge axis "
+                   "(yaw-frame x, y, z: world axes turned by phi about the slope normal); stance leg's angular momentum about the hinge axis "
                    "through its hip] = K u."),
     "impact_post": ("K (4, 4): [total angular momentum about the stance contact point "
-                    "(world x, y, z); swing leg's angular momentum about the hinge axis "
+                    "(yaw-frame x, y, z, see impact_pre); swing leg's angular momentum about the hinge axis "
                     "through its hip] = K u."),
     "contact_force": ("Force of the ground on the stance foot (world x, y, z), out shape (3,):\n"
                       "    sum over legs of (a_G - g), a_G = Jv ud + (dJv/dt) u the absolute "
@@ -244,6 +259,53 @@ def _forward_mode(repl, outputs, wrt):
     return lines, outs
 
 
+def _forward_mode_loop(repl, outputs, wrt, pr, indent="        "):
+    """Forward-mode differentiation of straight-line code, as the body of a loop over
+    the directions ``wrt`` ({symbol: value of the loop index ``k``}).
+
+    repl : [(symbol, expr)] assignments in order; outputs : [expr] in terms of them.
+    The tangent program is written once, for a generic direction: the seed t_<w> of
+    each w in ``wrt`` is 1.0 in direction k == its index and 0.0 otherwise, and each
+    intermediate x that depends on some w gets a tangent t_<x> = sum over its operands
+    s of dx/ds t_<s>.  (numba's type inference costs per source operation, so one
+    generic direction in a loop compiles several times faster than one unrolled
+    statement per direction; the loop-invariant partial derivatives are hoisted by
+    the compiler.)  Returns (lines, {output index: tangent expr or 0}).
+    """
+    tan = {w: sp.Symbol(f"t_{w.name}") for w in wrt}
+    lines = [f"{indent}{tan[w]} = 1.0 if k == {i} else 0.0" for w, i in wrt.items()]
+
+    def d_of(e):
+        terms = [e.diff(s) * tan[s] for s in e.free_symbols if s in tan]
+        return sp.Add(*terms) if terms else sp.S.Zero
+
+    for sym, e in repl:
+        d = d_of(e)
+        if d != 0:
+            tan[sym] = sp.Symbol(f"t_{sym.name}")
+            lines.append(f"{indent}{tan[sym]} = {pr(d)}")
+    return lines, {i: d_of(e) for i, e in enumerate(outputs)}
+
+
+def _n_dependents(repl, w):
+    """How many of the assignments ``repl`` depend (transitively) on the symbol w."""
+    dep = {w}
+    for sym, e in repl:
+        if e.free_symbols & dep:
+            dep.add(sym)
+    return len(dep) - 1
+
+
+def _deriv_stores(dname, k, shape, base, deriv, pr, indent):
+    """Lines storing the derivatives deriv(i) of output entries base + i into dname[k, ...]."""
+    out = []
+    for r in range(shape[0]):
+        for c in range(shape[1]):
+            idx = f"{k}, {r}, {c}" if shape[1] > 1 else f"{k}, {r}"
+            out.append(f"{indent}{dname}[{idx}] = {pr(deriv(base + r * shape[1] + c))}")
+    return out
+
+
 def _code_for(name, args, outputs, syms, derivs=None):
     q, u, ud, P = syms
     derivs = derivs or {}
@@ -277,17 +339,7 @@ def _code_for(name, args, outputs, syms, derivs=None):
     for i, s in enumerate(P):
         if s in used:
             lines.append(f"    {s.name} = p[{i}]")
-    dlines, douts = [], {}
-    if derivs:
-        wrt = []
-        for _src, ws in derivs.values():
-            wrt.extend(w for w in ws if w not in wrt)
-        dlines, douts = _forward_mode(repl, reduced, wrt)
-    # Interleave: each derivative line right after the assignment it differentiates
-    # would be nicer to read; correctness only needs it after its operands.
     for sym, e in repl:
-        lines.append(f"    {sym} = {pr(e)}")
-    for sym, e in dlines:
         lines.append(f"    {sym} = {pr(e)}")
     k = 0
     for oname, shape in zip(names, shapes):
@@ -296,15 +348,34 @@ def _code_for(name, args, outputs, syms, derivs=None):
                 idx = f"{r}, {c}" if shape[1] > 1 else f"{r}"
                 lines.append(f"    {oname}[{idx}] = {pr(reduced[k])}")
                 k += 1
+    # Derivatives: one loop over the directions of each group of derivative outputs
+    # that share their variables (dM and dFq: q; dFu: u).
+    groups = {}
     for dname, (src, ws) in derivs.items():
-        shape = shapes[names.index(src)]
-        base = offsets[src]
-        for kw, w in enumerate(ws):
-            for r in range(shape[0]):
-                for c in range(shape[1]):
-                    idx = f"{kw}, {r}, {c}" if shape[1] > 1 else f"{kw}, {r}"
-                    e = douts[(base + r * shape[1] + c, w)]
-                    lines.append(f"    {dname}[{idx}] = {pr(e)}")
+        groups.setdefault(tuple(ws), []).append((dname, src))
+    for ws, outs in groups.items():
+        # A direction few intermediates depend on (phi: only gravity's) is unrolled with
+        # its zero terms dropped; the others share one loop.
+        dense = [w for w in ws if _n_dependents(repl, w) > len(repl) // 10]
+        for w in ws:
+            if w in dense:
+                continue
+            dl, do = _forward_mode(repl, reduced, [w])
+            lines.extend(f"    {sym} = {pr(e)}" for sym, e in dl)
+            for dname, src in outs:
+                lines.extend(_deriv_stores(dname, ws.index(w), shapes[names.index(src)],
+                                           offsets[src], lambda i: do[(i, w)], pr, "    "))
+        if not dense:
+            continue
+        idx = [ws.index(w) for w in dense]
+        rng = (f"range({idx[0]}, {idx[-1] + 1})" if idx == list(range(idx[0], idx[-1] + 1))
+               else repr(tuple(idx)))
+        lines.append(f"    for k in {rng}:")
+        body, douts = _forward_mode_loop(repl, reduced, dict(zip(dense, idx)), pr)
+        lines.extend(body)
+        for dname, src in outs:
+            lines.extend(_deriv_stores(dname, "k", shapes[names.index(src)], offsets[src],
+                                       lambda i: douts[i], pr, "        "))
     return "\n".join(lines)
 
 

@@ -20,6 +20,7 @@ error control as the state.
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
@@ -61,8 +62,14 @@ INFO_T, INFO_MIN_CLEAR, INFO_MIN_N, INFO_NFEV, INFO_NSTEPS, INFO_NREJ, INFO_T_FA
     INFO_MAX_H = range(8)
 N_INFO = 8
 
+#: The small integrator helpers that evaluate the right-hand side are inlined into
+#: their callers at numba-IR level (``inline="always"``): they are then not compiled
+#: as separate kernels, each of which would link, optimise and generate machine code
+#: for the whole equations of motion again (~1 s of a cold start each).
+jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 
-@jit
+
+@jit_inline
 def _f(mode, y, p, out, W):
     """Right-hand side of the integrated system; W: work array (20,) (M then F)."""
     if mode == 0:
@@ -71,7 +78,7 @@ def _f(mode, y, p, out, W):
         rhs_variational(y, p, out)
 
 
-@jit
+@jit_inline
 def _stages(mode, y, h, p, K, s0, s1, W, tmp):
     """Runge-Kutta stages s0 .. s1-1 into K from the earlier ones (tableau A)."""
     n = y.shape[0]
@@ -84,7 +91,7 @@ def _stages(mode, y, h, p, K, s0, s1, W, tmp):
         _f(mode, tmp, p, K[s], W)
 
 
-@jit
+@jit_inline
 def _rk_step(mode, y, f, h, p, K, y_new, f_new, W, tmp):
     """One DOP853 step of size h from (y, f); stages into K[0:13]. Returns error norm
     (unscaled combination, scaled later)."""
@@ -123,7 +130,7 @@ def _error_norm(y, y_new, K, h, rtol, atol):
     return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
 
 
-@jit
+@jit_inline
 def _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp):
     """Dense-output coefficients Fd (7, n) for the accepted step y -> y_new."""
     n = y.shape[0]
@@ -215,7 +222,7 @@ def _crossing_event(Fd, y, s_c, allow_scuff, xs):
     return s_c
 
 
-@jit
+@jit_inline
 def _initial_step(mode, y, f, p, rtol, atol, W):
     """Hairer's starting step-size heuristic (as in scipy's select_initial_step)."""
     n = y.shape[0]

@@ -136,7 +136,7 @@ def _post_impact(y_event, p, x_out, info):
     return I.STATUS_OK
 
 
-@jit
+@I.jit_inline
 def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, info,
                rec_t, rec_y, allow_scuff=False):
     """One step map (no Jacobian); records up to len(rec_t) accepted states."""
@@ -401,6 +401,9 @@ def _as_state(x) -> np.ndarray:
     return np.ascontiguousarray(x)
 
 
+_NO_DENSE = np.empty((0, I.N_DENSE, N_STATE))
+
+
 class Walker:
     """The 3D walker of MODEL.md with given parameters: the step-map interface.
 
@@ -426,8 +429,9 @@ class Walker:
         info = np.empty(N_STEP_INFO)
         rt = np.empty(record)
         ry = np.empty((record, N_STATE))
-        st, nrec = _step_core(x, *self._args(ground_tol), x_out, info, rt, ry,
-                              self.options.allow_scuff)
+        # _step_core_dense with no dense buffer is _step_core: one kernel fewer to compile.
+        st, nrec = _step_core_dense(x, *self._args(ground_tol), x_out, info, rt, ry,
+                                    _NO_DENSE, self.options.allow_scuff)
         res = _make_result(st, x_out, info, self.options, None, ground_tol)
         if record:
             res.details["t"] = rt[:nrec].copy()
