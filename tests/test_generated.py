@@ -9,6 +9,7 @@ import pytest
 
 from passivewalk.model import _generated as G
 from passivewalk.model import dynamics as D
+from passivewalk.model import impact as IM
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -102,8 +103,97 @@ def test_swing_height_rate_is_time_derivative(p, foot):
         assert out[0] == pytest.approx(fd, abs=1e-9)
 
 
+def test_heading_invariance_of_the_yaw_frame_equations(p):
+    """M, F and the impact matrices are written in the yaw frame (derived at phi = 0):
+    M and K do not depend on the heading phi at all, and F only through gravity's
+    downhill component, so on a level slope (alpha = 0) none of them does."""
+    x = _random_states(1, seed=11)[0]
+    pl = p.copy()
+    pl[0] = 0.0
+    out = []
+    for phi in (0.0, 0.7, -2.0):
+        q = x[:4].copy()
+        q[0] = phi
+        M, F, K1, K2 = np.empty((4, 4)), np.empty(4), np.empty((4, 4)), np.empty((4, 4))
+        G.eom(q, x[4:], pl, M, F)
+        G.impact_pre(q, p, K1)
+        G.impact_post(q, p, K2)
+        out.append((M, F, K1, K2))
+    for o in out[1:]:
+        for a, b in zip(o, out[0]):
+            np.testing.assert_array_equal(a, b)
+
+
+def _impact_map_py(x, p):
+    """The impact map as plain Python on the generated code (float or complex x)."""
+    q, u = x[:4], x[4:]
+    qn = np.array([-q[0], -q[1], q[2] + q[3] - np.pi, 2 * np.pi - q[3]])
+    Kpre, Kpost = np.empty((4, 4), x.dtype), np.empty((4, 4), x.dtype)
+    G.impact_pre(q, p, Kpre)
+    G.impact_post(qn, p, Kpost)
+    b = (Kpre @ u) * np.array([-1.0, 1.0, -1.0, 1.0])
+    return np.concatenate([qn, np.linalg.solve(Kpost, b)])
+
+
+@pytest.mark.parametrize("foot", ["disc", "torus", "sphere", "point"])
+def test_impact_derivatives_match_complex_step(p, foot):
+    """Generated dK of both momentum matrices against complex steps of the generated
+    K (plain Python); the compiled impact Jacobian built from them against complex
+    steps of the impact map and against central differences of the compiled map."""
+    p = _feet(p, foot)
+    hcs = 1e-30
+    for x in _random_states(2, seed=5):
+        for plain, deriv in ((G.impact_pre, G.impact_pre_derivatives),
+                             (G.impact_post, G.impact_post_derivatives)):
+            K, dK, K0 = np.empty((4, 4)), np.empty((4, 4, 4)), np.empty((4, 4))
+            deriv(x[:4], p, K, dK)
+            plain(x[:4], p, K0)
+            np.testing.assert_array_equal(K, K0)
+            for j in range(4):
+                qc = x[:4].astype(complex)
+                qc[j] += 1j * hcs
+                Kc = np.empty((4, 4), complex)
+                plain(qc, p, Kc)
+                np.testing.assert_allclose(dK[j], Kc.imag / hcs, rtol=1e-12, atol=1e-13)
+        J = np.empty((8, 8))
+        IM.impact_jacobian(x, p, J)
+        Jcs = np.empty((8, 8))
+        for j in range(8):
+            xc = x.astype(complex)
+            xc[j] += 1j * hcs
+            Jcs[:, j] = _impact_map_py(xc, p).imag / hcs
+        np.testing.assert_allclose(J, Jcs, rtol=1e-11, atol=1e-11)
+        h = 1e-6
+        Jfd = np.empty((8, 8))
+        for j in range(8):
+            e = np.zeros(8)
+            e[j] = h
+            yp, ym = np.empty(8), np.empty(8)
+            IM.impact_map(x + e, p, yp)
+            IM.impact_map(x - e, p, ym)
+            Jfd[:, j] = (yp - ym) / (2 * h)
+        np.testing.assert_allclose(J, Jfd, rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("foot", ["disc", "torus", "sphere", "point"])
+def test_swing_height_gradient_matches_complex_step(p, foot):
+    p = _feet(p, foot)
+    for x in _random_states(3, seed=9):
+        g = np.empty(8)
+        D.foot_height_gradient(x, p, g)
+        assert np.all(g[4:] == 0)
+        for j in range(4):
+            qc = x[:4].astype(complex)
+            qc[j] += 1e-30j
+            out = np.empty(1, complex)
+            G.swing_height(qc, p, out)
+            assert g[j] == pytest.approx(out[0].imag / 1e-30, rel=1e-12, abs=1e-14)
+
+
 def test_generated_functions_document_themselves():
-    for name in ("eom", "eom_derivatives", "swing_height", "impact_pre", "impact_post",
+    for name in ("eom", "eom_derivatives", "swing_height", "swing_height_rate",
+                 "swing_height_gradient", "impact_pre", "impact_post",
+                 "impact_pre_derivatives", "impact_post_derivatives",
                  "contact_force", "energy", "points", "velocities", "frames"):
         doc = getattr(G, name).__doc__
         assert doc and "PARAM_NAMES" in doc, name

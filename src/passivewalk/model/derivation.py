@@ -188,8 +188,11 @@ def derive():
                             {"dM": ("M", q), "dFq": ("F", q), "dFu": ("F", u)}),
         "swing_height": (qa, {"out": h_sw}),
         "swing_height_rate": (qua, {"out": h_rate}),
+        "swing_height_gradient": (qa, {"out": h_sw.jacobian(sp.Matrix(q)).T}),
         "impact_pre": (qa, {"K": Kpre}),
         "impact_post": (qa, {"K": Kpost}),
+        "impact_pre_derivatives": (qa, {"K": Kpre}, {"dK": ("K", q)}),
+        "impact_post_derivatives": (qa, {"K": Kpost}, {"dK": ("K", q)}),
         "contact_force": (["q", "u", "ud"], {"out": Fc}),
         "energy": (qua, {"out": sp.Matrix([T, Vrel])}),
         "points": (qa, {"out": pts}),
@@ -205,6 +208,13 @@ DOCS = {
                         "    dFq[k, r] = dF[r]/dq_k (4, 4), dFu[k, r] = dF[r]/du_k (4, 4)."),
     "swing_height": "Height h_sw of the swing foot's lowest point above the slope; out shape (1,).",
     "swing_height_rate": "d h_sw / dt; out shape (1,).",
+    "swing_height_gradient": "Gradient of h_sw with respect to q; out shape (4,).",
+    "impact_pre_derivatives": ("K as in impact_pre and its derivatives by forward-mode "
+                               "differentiation\n    of the same code: dK[k, r, c] = "
+                               "dK[r, c]/dq_k (4, 4, 4)."),
+    "impact_post_derivatives": ("K as in impact_post and its derivatives by forward-mode "
+                                "differentiation\n    of the same code: dK[k, r, c] = "
+                                "dK[r, c]/dq_k (4, 4, 4)."),
     "impact_pre": ("K (4, 4): [total angular momentum about the swing contact point P_B "
                    "(yaw-frame x, y, z: world axes turned by phi about the slope normal); stance leg's angular momentum about the hinge axis "
                    "through its hip] = K u."),

@@ -6,8 +6,9 @@ dtheta_sw] (MODEL.md order, non-dimensional).  Parameters p: float64 (13,) in
 
 Every function here is numba-compiled with ``cache=True`` (the cache lives in
 ``__pycache__`` beside this package's sources, or in ``NUMBA_CACHE_DIR``).  The
-generated equations (``_generated``) are compiled for float64 and, for
-complex-step derivatives, complex128 arguments.
+generated equations (``_generated``) are compiled for float64; their derivatives
+are generated too (forward mode), so the step map compiles no complex128 code
+(``rhs`` on complex128 serves the complex-step cross-check ``state_jacobian_cs``).
 """
 
 from __future__ import annotations
@@ -23,8 +24,11 @@ eom = jit(G.eom)
 eom_derivatives = jit(G.eom_derivatives)
 swing_height = jit(G.swing_height)
 swing_height_rate = jit(G.swing_height_rate)
+swing_height_gradient = jit(G.swing_height_gradient)
 impact_pre = jit(G.impact_pre)
 impact_post = jit(G.impact_post)
+impact_pre_derivatives = jit(G.impact_pre_derivatives)
+impact_post_derivatives = jit(G.impact_post_derivatives)
 contact_force = jit(G.contact_force)
 energy = jit(G.energy)
 points = jit(G.points)
@@ -292,16 +296,11 @@ def foot_height_rate(x, p):
 @jit
 def foot_height_gradient(x, p, grad):
     """Gradient of h_sw with respect to the full state (8,) (zero in the rates)."""
-    qc = np.empty(4, dtype=np.complex128)
-    out = np.empty(1, dtype=np.complex128)
-    for k in range(N_STATE):
-        grad[k] = 0.0
+    g = np.empty(4)
+    swing_height_gradient(x[0:4], p, g)
     for k in range(4):
-        for i in range(4):
-            qc[i] = x[i]
-        qc[k] += 1j * CS_STEP
-        swing_height(qc, p, out)
-        grad[k] = out[0].imag / CS_STEP
+        grad[k] = g[k]
+        grad[4 + k] = 0.0
 
 
 def rhs_py(x: np.ndarray, p: np.ndarray) -> np.ndarray:

@@ -15,15 +15,17 @@ post-impact speeds u' in the mirrored labelling solve
 
     Kpost(q') u' = S Kpre(q) u,   S = diag(-1, 1, -1, 1).
 
-All functions accept float64 or complex128 states (complex-step Jacobian).
+``impact_map`` accepts float64 or complex128 states; ``impact_jacobian`` is exact
+(to rounding) from the generated derivatives of the momentum matrices.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from passivewalk.model.dynamics import (CS_STEP, N_STATE, impact_post, impact_pre, jit, solve_linear,
-                       velocities)
+from passivewalk.model.dynamics import (N_STATE, impact_post, impact_post_derivatives, impact_pre,
+                                       impact_pre_derivatives, jit, lu_factor, lu_solve,
+                                       solve_linear, velocities)
 
 PI = np.pi
 
@@ -65,16 +67,61 @@ def impact_map(x, p, out):
 
 @jit
 def impact_jacobian(x, p, J):
-    """Jacobian (8, 8) of ``impact_map`` at x by complex steps (exact to rounding)."""
-    xc = np.empty(N_STATE, dtype=np.complex128)
-    yc = np.empty(N_STATE, dtype=np.complex128)
-    for k in range(N_STATE):
-        for i in range(N_STATE):
-            xc[i] = x[i]
-        xc[k] += 1j * CS_STEP
-        impact_map(xc, p, yc)
-        for i in range(N_STATE):
-            J[i, k] = yc[i].imag / CS_STEP
+    """Jacobian (8, 8) of ``impact_map`` at x (float64), from the generated derivatives.
+
+    q' = m(q) is linear (its Jacobian Jm below) and u' = Kpost(q')^-1 S Kpre(q) u, so
+    du'/du = Kpost^-1 S Kpre and
+    du'/dq_k = Kpost^-1 (S dKpre/dq_k u - sum_j dKpost/dq'_j Jm[j, k] u').
+    """
+    q = x[0:4]
+    u = x[4:8]
+    qn = np.empty(4)
+    mirror_configuration(q, qn)
+    Kpre = np.empty((4, 4))
+    dKpre = np.empty((4, 4, 4))
+    Kpost = np.empty((4, 4))
+    dKpost = np.empty((4, 4, 4))
+    impact_pre_derivatives(q, p, Kpre, dKpre)
+    impact_post_derivatives(qn, p, Kpost, dKpost)
+    Jm = np.zeros((4, 4))
+    Jm[0, 0] = -1.0
+    Jm[1, 1] = -1.0
+    Jm[2, 2] = 1.0
+    Jm[2, 3] = 1.0
+    Jm[3, 3] = -1.0
+    S = np.array([-1.0, 1.0, -1.0, 1.0])
+    piv = np.empty(4, dtype=np.int64)
+    lu_factor(Kpost, piv)
+    un = np.empty(4)
+    for i in range(4):
+        s = 0.0
+        for j in range(4):
+            s += Kpre[i, j] * u[j]
+        un[i] = S[i] * s
+    lu_solve(Kpost, piv, un)
+    for i in range(N_STATE):
+        for j in range(N_STATE):
+            J[i, j] = 0.0
+    for i in range(4):
+        for j in range(4):
+            J[i, j] = Jm[i, j]
+    col = np.empty(4)
+    for k in range(4):
+        for i in range(4):
+            col[i] = S[i] * Kpre[i, k]
+        lu_solve(Kpost, piv, col)
+        for i in range(4):
+            J[4 + i, 4 + k] = col[i]
+        for i in range(4):
+            s = 0.0
+            for j in range(4):
+                s += S[i] * dKpre[k, i, j] * u[j]
+                for m in range(4):
+                    s -= Jm[m, k] * dKpost[m, i, j] * un[j]
+            col[i] = s
+        lu_solve(Kpost, piv, col)
+        for i in range(4):
+            J[4 + i, k] = col[i]
 
 
 @jit
