@@ -8,6 +8,13 @@ that defines or compiles kernels (any source mentioning ``jit``; the generated
 equations are compiled by ``dynamics``): any change to compiled code gives a
 fresh cache, never a stale one, while edits elsewhere keep the cache.
 
+The hash includes the tables that kernels freeze in as constants (the generated
+equations, the DOP853 tableau) and numba's optimisation level.  Unless
+``NUMBA_OPT`` is set, passivewalk sets it to :data:`DEFAULT_OPT` before numba is
+imported: LLVM's level 1 compiles the kernels markedly faster than numba's default
+3, and the kernels run as fast (measured: ``benchmarks/cold_start.py``; the
+README's timings).  Set ``NUMBA_OPT`` to choose another level.
+
 Location: ``$PASSIVEWALK_CACHE_DIR``, else ``$NUMBA_CACHE_DIR``, else
 ``$XDG_CACHE_HOME/passivewalk`` (default ``~/.cache/passivewalk``), with a
 ``numba-<hash>`` subdirectory.
@@ -17,17 +24,25 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 _PKG = Path(__file__).resolve().parent
+
+#: numba's LLVM optimisation level unless the environment sets ``NUMBA_OPT``.
+DEFAULT_OPT = 1
+
+#: Modules whose data kernels freeze in as constants (besides those mentioning jit).
+_CONSTANT_MODULES = ("_generated.py", "_dop853.py")
 
 
 def source_hash() -> str:
     import numba
     h = hashlib.sha256(numba.__version__.encode())
+    h.update(f"opt={int(numba.config.OPT)}".encode())
     for f in sorted(_PKG.rglob("*.py")):
         data = f.read_bytes()
-        if b"jit" in data or f.name == "_generated.py":
+        if b"jit" in data or f.name in _CONSTANT_MODULES:
             h.update(f.relative_to(_PKG).as_posix().encode())
             h.update(data)
     return h.hexdigest()[:16]
@@ -41,7 +56,10 @@ def cache_dir() -> Path:
 
 
 def configure() -> Path:
-    """Point numba's cache at :func:`cache_dir` (before any kernel is defined)."""
+    """Point numba's cache at :func:`cache_dir` (before any kernel is defined); set
+    ``NUMBA_OPT`` to :data:`DEFAULT_OPT` if it is unset and numba not yet imported."""
+    if "NUMBA_OPT" not in os.environ and "numba" not in sys.modules:
+        os.environ["NUMBA_OPT"] = str(DEFAULT_OPT)
     import numba
     path = cache_dir()
     numba.config.CACHE_DIR = str(path)

@@ -170,7 +170,9 @@ def derive():
     udv = sp.Matrix(ud)
     aGA = JvA * udv + bvA
     aGB = JvB * udv + bvB
-    Fc = aGA + aGB - 2 * g
+    # The legs' accelerations in yaw axes do not depend on phi (heading invariance, as
+    # below): evaluate them at phi = 0 and turn the sum back to slope axes.
+    Fc = Rz(phi) * (aGA + aGB).subs(phi, 0) - 2 * g
 
     # Energy: kinetic, and potential relative to the stance contact point
     # (add -2 sin(alpha) x_PA for the full potential).

@@ -23,9 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from passivewalk.model.dynamics import (N_STATE, impact_post, impact_post_derivatives, impact_pre,
-                                       impact_pre_derivatives, jit, lu_factor, lu_solve,
-                                       solve_linear, velocities)
+from passivewalk.model.dynamics import (N_STATE, impact_post_derivatives, impact_pre_derivatives,
+                                       jit, lu_factor, lu_solve, solve_linear, velocities)
 
 PI = np.pi
 
@@ -48,8 +47,11 @@ def impact_map(x, p, out):
     mirror_configuration(q, qn)
     Kpre = np.empty((4, 4), dtype=x.dtype)
     Kpost = np.empty((4, 4), dtype=x.dtype)
-    impact_pre(q, p, Kpre)
-    impact_post(qn, p, Kpost)
+    # The kernels with derivatives (``impact_jacobian`` needs them anyway) give the same K
+    # bit for bit; using them here saves compiling the plain ones (dK is not needed).
+    dK = np.empty((4, 4, 4), dtype=x.dtype)
+    impact_pre_derivatives(q, p, Kpre, dK)
+    impact_post_derivatives(qn, p, Kpost, dK)
     b = np.empty(4, dtype=x.dtype)
     for i in range(4):
         s = 0.0 * x[0]

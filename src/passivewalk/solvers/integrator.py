@@ -1,7 +1,8 @@
 """Compiled Dormand-Prince 8(5,3) integrator of one stance phase, with heelstrike location.
 
 The method's coefficients are scipy's DOP853 tables (``scipy.integrate._ivp.
-dop853_coefficients``, Hairer, Norsett & Wanner, *Solving ODEs I*, II.10); the
+dop853_coefficients``, Hairer, Norsett & Wanner, *Solving ODEs I*, II.10; copied
+into ``_dop853`` by ``scripts/dop853_tableau.py``, so no scipy import); the
 error norm, step-size control and 7th-order dense output follow the same
 method, written here as numba code so that one stance phase costs no Python
 overhead.
@@ -22,8 +23,8 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dc
 
+from passivewalk.solvers import _dop853 as _dc
 from passivewalk.model.dynamics import (N_STATE, foot_height, foot_height_rate, hip_height, jit,
                        normal_force, rhs_variational, rhs_work)
 
@@ -382,9 +383,14 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         has_max = gd_prev > 0.0 >= gd_new
         s_event = 2.0
         have_Fd = crossing or has_min or has_max
-        if have_Fd:
+        recording = 0 < n_rec <= m_dense and n_rec < m_rec
+        if have_Fd or recording:
+            # One call site for the step's dense output (each call site of an inlined
+            # helper is compiled again).  Without a crossing or an extremum there is no
+            # event, so computing it here for the recording changes nothing.
             _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp)
             nfev += N_EXT - N_STAGES - 1
+        if have_Fd:
             if has_min:
                 s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
                 h_x = _dense_h(Fd, y, s_x, p, 0)
@@ -439,10 +445,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
                 break
             status = STATUS_OK
             break
-        if 0 < n_rec <= m_dense and n_rec < m_rec:
-            if not have_Fd:
-                _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp)
-                nfev += N_EXT - N_STAGES - 1
+        if recording:
             _store_dense(Fd, rec_F[n_rec - 1])
         t += h
         for i in range(n):

@@ -6,8 +6,8 @@ that the stance leg is again the left leg (MODEL.md).  State order:
 [phi, psi, theta_st, theta_sw, dphi, dpsi, dtheta_st, dtheta_sw].
 
 Failures are statuses, never exceptions: see ``STATUS_NAMES``.  The compiled
-kernels (``_step_core``, ``_step_jac_core``, ``step_batch``, ``iterate_batch``)
-take plain arrays; :class:`Walker` wraps them with parameters and options.
+kernels (``_step_kernel`` behind ``_step_core``, ``_step_core_dense`` and
+``_step_jac_core``; ``step_batch``, ``iterate_batch``) take plain arrays; :class:`Walker` wraps them with parameters and options.
 """
 
 from __future__ import annotations
@@ -86,6 +86,13 @@ class Options:
             raise ValueError(f"option ground_tol: must be >= 0, got {self.ground_tol!r}")
 
 
+# Empty buffers for the step kernel's unused outputs.
+_NO_DENSE = np.empty((0, I.N_DENSE, N_STATE))
+_NO_REC_T = np.empty(0)
+_NO_REC_Y = np.empty((0, N_STATE))
+_NO_JAC = np.empty((0, 0))
+
+
 @jit
 def _pre_check(x0, p, ground_tol, info):
     """Initial-state checks; returns a status (OK when the step may start)."""
@@ -141,75 +148,75 @@ def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, 
                rec_t, rec_y, allow_scuff=False):
     """One step map (no Jacobian); records up to len(rec_t) accepted states."""
     rec_F = np.empty((0, I.N_DENSE, N_STATE))
-    return _step_core_dense(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol,
-                            x_out, info, rec_t, rec_y, rec_F, allow_scuff)
+    J = np.empty((0, 0))
+    # run-time values, not literals: the one compiled signature of ``_step_kernel`` serves
+    return _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
+                        info, rec_t, rec_y, rec_F, np.int64(0), np.bool_(True), allow_scuff)
 
 
-@jit
 def _step_core_dense(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, info,
                      rec_t, rec_y, rec_F, allow_scuff):
     """``_step_core`` that also records the dense output (``integrator.stance``'s rec_F)."""
-    for i in range(N_STEP_INFO):
-        info[i] = np.nan
-    for i in range(N_STATE):
-        x_out[i] = np.nan
-    st = _pre_check(x0, p, ground_tol, info)
-    if st != I.STATUS_OK:
-        return st, 0
-    y_ev = np.empty(N_STATE)
-    f_ev = np.empty(N_STATE)
-    # mode 0 as a run-time int64, not a literal: numba then reuses the one
-    # compiled ``stance`` (and its callees) of the Jacobian step instead of
-    # compiling a second, literal-0 specialisation (~5 s CPU on a cold start).
-    mode = np.int64(0)
-    st, nrec = I.stance(x0.copy(), p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
-                        y_ev, f_ev, info, rec_t, rec_y, rec_F, allow_scuff)
-    info[INFO_HIP] = hip_height(y_ev, p)
-    if st != I.STATUS_OK:
-        for i in range(N_STATE):
-            x_out[i] = y_ev[i]
-        return st, nrec
-    return _post_impact(y_ev, p, x_out, info), nrec
+    return _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out,
+                        _NO_JAC, info, rec_t, rec_y, rec_F, 0, True, allow_scuff)
 
 
-@jit
 def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
                    info, mode=1, saltation=True, allow_scuff=False):
     """Step map and its exact Jacobian J (8, 8): variational flow, saltation, impact.
 
-    ``mode`` must be 1; it is an argument, not a constant, because with a
-    compile-time constant LLVM specializes the integrator into code 3x slower
-    (measured: 3.5 ms vs 1.2 ms per stance phase, numba 0.68).
+    ``mode`` must be 1.  ``saltation=False`` drops the event-time correction (wrong;
+    for tests only).  Returns the status.
+    """
+    return _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
+                        info, _NO_REC_T, _NO_REC_Y, _NO_DENSE, mode, saltation, allow_scuff)[0]
+
+
+@jit
+def _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J, info,
+                 rec_t, rec_y, rec_F, mode, saltation, allow_scuff):
+    """One step map; with ``mode`` 1 also its exact Jacobian J (8, 8): variational flow,
+    saltation, impact.  Returns (status, number of recorded states).
+
+    One kernel for both (``mode`` 0: the state alone, recording up to len(rec_t)
+    accepted states and, if rec_F has room, the dense output): every separately
+    compiled kernel links, optimises and generates machine code for all the equations
+    again.  ``mode`` is a run-time int64, not a compile-time constant: with a constant
+    LLVM specializes the integrator into code 3x slower (measured: 3.5 ms vs 1.2 ms
+    per stance phase, numba 0.68).  In mode 1 the recording buffers must be empty.
     ``saltation=False`` drops the event-time correction (wrong; for tests only).
     """
     for i in range(N_STEP_INFO):
         info[i] = np.nan
     for i in range(N_STATE):
         x_out[i] = np.nan
-        for j in range(N_STATE):
-            J[i, j] = np.nan
+    if mode == 1:
+        for i in range(N_STATE):
+            for j in range(N_STATE):
+                J[i, j] = np.nan
     st = _pre_check(x0, p, ground_tol, info)
     if st != I.STATUS_OK:
-        return st
-    y0 = np.zeros(N_VAR)
-    for i in range(N_STATE):
-        y0[i] = x0[i]
-        y0[N_STATE + N_STATE * i + i] = 1.0
-    y_ev = np.empty(N_VAR)
-    f_ev = np.empty(N_VAR)
-    rec_t = np.empty(0)
-    rec_y = np.empty((0, N_STATE))
-    rec_F = np.empty((0, I.N_DENSE, N_STATE))
-    st, _n = I.stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
-                      y_ev, f_ev, info, rec_t, rec_y, rec_F, allow_scuff)
+        return st, 0
+    if mode == 1:
+        y0 = np.zeros(N_VAR)
+        for i in range(N_STATE):
+            y0[i] = x0[i]
+            y0[N_STATE + N_STATE * i + i] = 1.0
+    else:
+        y0 = x0.copy()
+    n = y0.shape[0]
+    y_ev = np.empty(n)
+    f_ev = np.empty(n)
+    st, nrec = I.stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
+                        y_ev, f_ev, info, rec_t, rec_y, rec_F, allow_scuff)
     info[INFO_HIP] = hip_height(y_ev, p)
     if st != I.STATUS_OK:
         for i in range(N_STATE):
             x_out[i] = y_ev[i]
-        return st
+        return st, nrec
     st = _post_impact(y_ev[0:N_STATE], p, x_out, info)
-    if st != I.STATUS_OK:
-        return st
+    if st != I.STATUS_OK or mode != 1:
+        return st, nrec
     # Saltation: the event time moves with the initial state,
     # dt*/dx0 = -(grad g . Phi) / (grad g . f), so dx(t*)/dx0 = (I - f grad g^T / (grad g . f)) Phi.
     Phi = np.empty((N_STATE, N_STATE))
@@ -239,7 +246,7 @@ def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_o
             for k in range(N_STATE):
                 acc += DI[i, k] * Xt[k, j]
             J[i, j] = acc
-    return I.STATUS_OK
+    return I.STATUS_OK, nrec
 
 
 @nb.njit(cache=True, parallel=True)
@@ -401,9 +408,6 @@ def _as_state(x) -> np.ndarray:
     return np.ascontiguousarray(x)
 
 
-_NO_DENSE = np.empty((0, I.N_DENSE, N_STATE))
-
-
 class Walker:
     """The 3D walker of MODEL.md with given parameters: the step-map interface.
 
@@ -429,9 +433,8 @@ class Walker:
         info = np.empty(N_STEP_INFO)
         rt = np.empty(record)
         ry = np.empty((record, N_STATE))
-        # _step_core_dense with no dense buffer is _step_core: one kernel fewer to compile.
-        st, nrec = _step_core_dense(x, *self._args(ground_tol), x_out, info, rt, ry,
-                                    _NO_DENSE, self.options.allow_scuff)
+        st, nrec = _step_kernel(x, *self._args(ground_tol), x_out, _NO_JAC, info, rt, ry,
+                                _NO_DENSE, 0, True, self.options.allow_scuff)
         res = _make_result(st, x_out, info, self.options, None, ground_tol)
         if record:
             res.details["t"] = rt[:nrec].copy()
@@ -444,8 +447,8 @@ class Walker:
         x_out = np.empty(N_STATE)
         J = np.empty((N_STATE, N_STATE))
         info = np.empty(N_STEP_INFO)
-        st = _step_jac_core(x, *self._args(ground_tol), x_out, J, info, 1, True,
-                            self.options.allow_scuff)
+        st, _n = _step_kernel(x, *self._args(ground_tol), x_out, J, info, _NO_REC_T, _NO_REC_Y,
+                              _NO_DENSE, 1, True, self.options.allow_scuff)
         return _make_result(st, x_out, info, self.options, J if st == I.STATUS_OK else None,
                             ground_tol)
 
