@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from passivewalk.model.dynamics import N_STATE, contact_force, jit, rhs, velocities
+from passivewalk.model.dynamics import N_STATE, contact_force, jit, rhs_work, velocities
 
 __all__ = ["ground_force", "friction_ratio", "heelstrike_impulse", "contact_ratio"]
 
@@ -38,7 +38,7 @@ def ground_force(x, p, out):
     """Force of the ground on the stance foot at stance state x (8,) into out (3,)
     (slope axes; out[2] the normal component), with du/dt from the equations of motion."""
     xd = np.empty(N_STATE)
-    rhs(x, p, xd)
+    rhs_work(x, p, xd, np.empty((4, 4)), np.empty(4))    # the integrator's right-hand side
     contact_force(x[0:4], x[4:8], xd[4:8], p, out)
 
 

@@ -271,18 +271,22 @@ def _forward_mode(repl, outputs, wrt):
     return lines, outs
 
 
-def _forward_mode_loop(repl, outputs, wrt, pr, indent="        "):
+def _forward_mode_loop(repl, outputs, wrt, stores, pr, prefix, indent="        "):
     """Forward-mode differentiation of straight-line code, as the body of a loop over
     the directions ``wrt`` ({symbol: value of the loop index ``k``}).
 
-    repl : [(symbol, expr)] assignments in order; outputs : [expr] in terms of them.
-    The tangent program is written once, for a generic direction: the seed t_<w> of
-    each w in ``wrt`` is 1.0 in direction k == its index and 0.0 otherwise, and each
-    intermediate x that depends on some w gets a tangent t_<x> = sum over its operands
-    s of dx/ds t_<s>.  (numba's type inference costs per source operation, so one
-    generic direction in a loop compiles several times faster than one unrolled
+    repl : [(symbol, expr)] assignments in order; outputs : [expr] in terms of them;
+    stores : [(target, output index)], the derivative of that output is stored to
+    target.  The tangent program is written once, for a generic direction: the seed
+    t_<w> of each w in ``wrt`` is 1.0 in direction k == its index and 0.0 otherwise,
+    and each intermediate x that depends on some w gets a tangent t_<x> = sum over
+    its operands s of dx/ds t_<s>; the tangent expressions' common subexpressions
+    (e.g. the products of the other factors of a product) are eliminated into
+    temporaries <prefix>N, each emitted just before its first use.  (numba's type
+    inference costs per source operation, so one generic direction in a loop, with
+    as few operations as possible, compiles several times faster than one unrolled
     statement per direction; the loop-invariant partial derivatives are hoisted by
-    the compiler.)  Returns (lines, {output index: tangent expr or 0}).
+    the compiler.)  Returns the lines of the loop body.
     """
     tan = {w: sp.Symbol(f"t_{w.name}") for w in wrt}
     lines = [f"{indent}{tan[w]} = 1.0 if k == {i} else 0.0" for w, i in wrt.items()]
@@ -291,12 +295,36 @@ def _forward_mode_loop(repl, outputs, wrt, pr, indent="        "):
         terms = [e.diff(s) * tan[s] for s in e.free_symbols if s in tan]
         return sp.Add(*terms) if terms else sp.S.Zero
 
+    targets, exprs = [], []
     for sym, e in repl:
         d = d_of(e)
         if d != 0:
             tan[sym] = sp.Symbol(f"t_{sym.name}")
-            lines.append(f"{indent}{tan[sym]} = {pr(d)}")
-    return lines, {i: d_of(e) for i, e in enumerate(outputs)}
+            targets.append(str(tan[sym]))
+            exprs.append(d)
+    for target, i in stores:
+        targets.append(target)
+        exprs.append(d_of(outputs[i]))
+    temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic")
+    temp_index = {t: j for j, (t, _e) in enumerate(temps)}
+    emitted = set()
+
+    def emit_temps(e):
+        need, stack = set(), [e]
+        while stack:
+            for s in stack.pop().free_symbols:
+                if s in temp_index and s not in emitted and s not in need:
+                    need.add(s)
+                    stack.append(temps[temp_index[s]][1])
+        for j in sorted(temp_index[s] for s in need):
+            t, te = temps[j]
+            lines.append(f"{indent}{t} = {pr(te)}")
+            emitted.add(t)
+
+    for target, e in zip(targets, reduced):
+        emit_temps(e)
+        lines.append(f"{indent}{target} = {pr(e)}")
+    return lines
 
 
 def _n_dependents(repl, w):
@@ -383,11 +411,15 @@ def _code_for(name, args, outputs, syms, derivs=None):
         rng = (f"range({idx[0]}, {idx[-1] + 1})" if idx == list(range(idx[0], idx[-1] + 1))
                else repr(tuple(idx)))
         lines.append(f"    for k in {rng}:")
-        body, douts = _forward_mode_loop(repl, reduced, dict(zip(dense, idx)), pr)
-        lines.extend(body)
+        stores = []
         for dname, src in outs:
-            lines.extend(_deriv_stores(dname, "k", shapes[names.index(src)], offsets[src],
-                                       lambda i: douts[i], pr, "        "))
+            shape = shapes[names.index(src)]
+            for r in range(shape[0]):
+                for c in range(shape[1]):
+                    at = f"k, {r}, {c}" if shape[1] > 1 else f"k, {r}"
+                    stores.append((f"{dname}[{at}]", offsets[src] + r * shape[1] + c))
+        lines.extend(_forward_mode_loop(repl, reduced, dict(zip(dense, idx)), stores, pr,
+                                        f"{dense[0].name[0]}t"))
     return "\n".join(lines)
 
 

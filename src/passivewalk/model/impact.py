@@ -15,8 +15,8 @@ post-impact speeds u' in the mirrored labelling solve
 
     Kpost(q') u' = S Kpre(q) u,   S = diag(-1, 1, -1, 1).
 
-``impact_map`` accepts float64 or complex128 states; ``impact_jacobian`` is exact
-(to rounding) from the generated derivatives of the momentum matrices.
+Float64 states; ``impact_jacobian`` is exact (to rounding) from the generated
+derivatives of the momentum matrices (no complex-step code is compiled).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from passivewalk.model.dynamics import (N_STATE, impact_post_derivatives, impact_pre_derivatives,
-                                       jit, lu_factor, lu_solve, solve_linear, velocities)
+                                       jit, lu_factor, lu_solve, velocities)
 
 PI = np.pi
 
@@ -40,7 +40,7 @@ def mirror_configuration(q, out):
 
 @jit
 def impact_map(x, p, out):
-    """Pre-impact state x (8,) -> post-impact, relabelled and mirrored state (8,)."""
+    """Pre-impact state x (8,) -> post-impact, relabelled and mirrored state (8,) (float64)."""
     q = x[0:4]
     u = x[4:8]
     qn = np.empty(4, dtype=x.dtype)
@@ -60,11 +60,12 @@ def impact_map(x, p, out):
         b[i] = s
     b[0] = -b[0]
     b[2] = -b[2]
-    un = np.empty(4, dtype=x.dtype)
-    solve_linear(Kpost, b, un)
+    piv = np.empty(4, dtype=np.int64)
+    lu_factor(Kpost, piv)          # the LU kernels of state_jacobian (no extra compile)
+    lu_solve(Kpost, piv, b)
     for i in range(4):
         out[i] = qn[i]
-        out[4 + i] = un[i]
+        out[4 + i] = b[i]
 
 
 @jit

@@ -21,7 +21,7 @@ import numpy as np
 
 from passivewalk.solvers import integrator as I
 from passivewalk.model.dynamics import (N_STATE, N_VAR, foot_height, foot_height_gradient, foot_height_rate,
-                       hip_height, jit, normal_force, rhs)
+                       hip_height, jit, normal_force, rhs_work)
 from passivewalk.model.impact import impact_jacobian, impact_map, normal_impulse
 from passivewalk.model.parameters import Parameters
 
@@ -102,7 +102,7 @@ def _pre_check(x0, p, ground_tol, info):
     h0 = foot_height(x0, p)
     hd0 = foot_height_rate(x0, p)
     f = np.empty(N_STATE)
-    rhs(x0, p, f)
+    rhs_work(x0, p, f, np.empty((4, 4)), np.empty(4))    # the integrator's right-hand side
     n0 = normal_force(x0, f, p)
     info[INFO_H0] = h0
     info[INFO_HD0] = hd0
