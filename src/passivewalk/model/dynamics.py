@@ -19,6 +19,11 @@ import numpy as np
 from passivewalk.model import _generated as G
 
 jit = nb.njit(cache=True, nogil=True, error_model="numpy")
+#: For small kernels with one caller in the step map: inlined at numba-IR level, so
+#: they are not compiled as separate kernels (each of which links, optimises and
+#: generates machine code for all the equations it calls once more).  Called from
+#: Python they compile as usual.
+jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 
 eom = jit(G.eom)
 eom_derivatives = jit(G.eom_derivatives)
@@ -182,7 +187,7 @@ def lu_solve(LU, piv, b):
         b[i] /= LU[i, i]
 
 
-@jit
+@jit_inline
 def state_jacobian(x, p, f, Df):
     """f = dx/dt (8,) and its Jacobian Df (8, 8) from the generated derivatives.
 

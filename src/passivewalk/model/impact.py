@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from passivewalk.model.dynamics import (N_STATE, impact_post_derivatives, impact_pre_derivatives,
-                                       jit, lu_factor, lu_solve, velocities)
+                                       jit, jit_inline, lu_factor, lu_solve, velocities)
 
 PI = np.pi
 
@@ -38,7 +38,7 @@ def mirror_configuration(q, out):
     out[3] = 2.0 * PI - q[3]
 
 
-@jit
+@jit_inline
 def impact_map(x, p, out):
     """Pre-impact state x (8,) -> post-impact, relabelled and mirrored state (8,) (float64)."""
     q = x[0:4]
@@ -68,7 +68,7 @@ def impact_map(x, p, out):
         out[4 + i] = b[i]
 
 
-@jit
+@jit_inline
 def impact_jacobian(x, p, J):
     """Jacobian (8, 8) of ``impact_map`` at x (float64), from the generated derivatives.
 
@@ -127,7 +127,7 @@ def impact_jacobian(x, p, J):
             J[4 + i, k] = col[i]
 
 
-@jit
+@jit_inline
 def normal_impulse(x_pre, x_post, p):
     """Normal component of the ground's impulse on the new stance foot.
 

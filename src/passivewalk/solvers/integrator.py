@@ -21,12 +21,11 @@ error control as the state.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from passivewalk.solvers import _dop853 as _dc
 from passivewalk.model.dynamics import (N_STATE, foot_height, foot_height_rate, hip_height, jit,
-                       normal_force, rhs_variational, rhs_work)
+                                       jit_inline, normal_force, rhs_variational, rhs_work)
 
 N_STAGES = _dc.N_STAGES                       # 12
 N_EXT = _dc.N_STAGES_EXTENDED                 # 16 (3 extra for dense output)
@@ -64,10 +63,9 @@ INFO_T, INFO_MIN_CLEAR, INFO_MIN_N, INFO_NFEV, INFO_NSTEPS, INFO_NREJ, INFO_T_FA
 N_INFO = 8
 
 #: The small integrator helpers that evaluate the right-hand side are inlined into
-#: their callers at numba-IR level (``inline="always"``): they are then not compiled
-#: as separate kernels, each of which would link, optimise and generate machine code
-#: for the whole equations of motion again (~1 s of a cold start each).
-jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+#: their callers at numba-IR level (``jit_inline``): they are then not compiled as
+#: separate kernels, each of which would link, optimise and generate machine code for
+#: the whole equations of motion again (~1 s of a cold start each).
 
 
 @jit_inline

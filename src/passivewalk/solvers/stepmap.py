@@ -93,7 +93,7 @@ _NO_REC_Y = np.empty((0, N_STATE))
 _NO_JAC = np.empty((0, 0))
 
 
-@jit
+@I.jit_inline
 def _pre_check(x0, p, ground_tol, info):
     """Initial-state checks; returns a status (OK when the step may start)."""
     for i in range(N_STATE):
@@ -119,7 +119,7 @@ def _pre_check(x0, p, ground_tol, info):
     return I.STATUS_OK
 
 
-@jit
+@I.jit_inline
 def _post_impact(y_event, p, x_out, info):
     """Impact + checks after a located heelstrike; returns a status."""
     x_pre = y_event[0:N_STATE]
