@@ -28,12 +28,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from passivewalk.model.dynamics import N_STATE, contact_force, jit, rhs_work, velocities
+from passivewalk.model.dynamics import N_STATE, contact_force, jit, jit_inline, rhs_work, velocities
 
 __all__ = ["ground_force", "friction_ratio", "heelstrike_impulse", "contact_ratio"]
 
 
-@jit
+@jit_inline
 def ground_force(x, p, out):
     """Force of the ground on the stance foot at stance state x (8,) into out (3,)
     (slope axes; out[2] the normal component), with du/dt from the equations of motion."""
