@@ -218,11 +218,11 @@ DOCS = {
                                 "differentiation\n    of the same code: dK[k, r, c] = "
                                 "dK[r, c]/dq_k (4, 4, 4)."),
     "impact_pre": ("K (4, 4): [total angular momentum about the swing contact point P_B "
-                   "(yaw-frame x, y, z: world axes turned by phi about the slope normal); stance leg's angular momentum about the hinge axis "
-                   "through its hip] = K u."),
+                   "(yaw-frame x, y, z: world axes turned by phi about the slope normal); "
+                   "stance leg's angular momentum about the hinge axis through its hip] = K u."),
     "impact_post": ("K (4, 4): [total angular momentum about the stance contact point "
-                    "(yaw-frame x, y, z, see impact_pre); swing leg's angular momentum about the hinge axis "
-                    "through its hip] = K u."),
+                    "(yaw-frame x, y, z, see impact_pre); swing leg's angular momentum about "
+                    "the hinge axis through its hip] = K u."),
     "contact_force": ("Force of the ground on the stance foot (world x, y, z), out shape (3,):\n"
                       "    sum over legs of (a_G - g), a_G = Jv ud + (dJv/dt) u the absolute "
                       "accelerations of the centres of mass."),

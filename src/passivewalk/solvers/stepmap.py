@@ -7,7 +7,8 @@ that the stance leg is again the left leg (MODEL.md).  State order:
 
 Failures are statuses, never exceptions: see ``STATUS_NAMES``.  The compiled
 kernels (``_step_kernel`` behind ``_step_core``, ``_step_core_dense`` and
-``_step_jac_core``; ``step_batch``, ``iterate_batch``) take plain arrays; :class:`Walker` wraps them with parameters and options.
+``_step_jac_core``; ``step_batch``, ``iterate_batch``) take plain arrays;
+:class:`Walker` wraps them with parameters and options.
 """
 
 from __future__ import annotations
