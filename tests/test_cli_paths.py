@@ -6,6 +6,7 @@ Commands run in-process (``main``) where possible; one subprocess per script.
 """
 
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -179,7 +180,8 @@ def test_compile_cache_hash_follows_kernel_sources(tmp_path, monkeypatch):
     assert b"jit" not in plain.read_bytes()
     plain.write_text(plain.read_text() + "\n# an edit without kernels\n")
     assert _cache.source_hash() == h0
-    for kernel in ("model/dynamics.py", "model/_generated.py", "solvers/integrator.py"):
+    for kernel in ("model/dynamics.py", "model/_generated.py", "solvers/integrator.py",
+                   "solvers/_dop853.py"):
         f = pkg / kernel
         old = f.read_text()
         f.write_text(old + "\n# an edit\n")
@@ -188,6 +190,25 @@ def test_compile_cache_hash_follows_kernel_sources(tmp_path, monkeypatch):
         assert _cache.source_hash() == h0, kernel
     monkeypatch.setenv("PASSIVEWALK_CACHE_DIR", str(tmp_path / "c"))
     assert _cache.cache_dir() == tmp_path / "c" / f"numba-{h0}"
+    import numba
+    # numba's optimisation level is part of the hash (machine code differs by level)
+    monkeypatch.setattr(numba.config, "OPT", 3 if int(numba.config.OPT) != 3 else 1)
+    assert _cache.source_hash() != h0
+
+
+def test_numba_opt_default_is_set_unless_the_user_chose(tmp_path):
+    """A fresh interpreter importing passivewalk gets NUMBA_OPT = DEFAULT_OPT; a user's
+    NUMBA_OPT is kept."""
+    code = "import passivewalk, numba, os; print(int(numba.config.OPT), os.environ['NUMBA_OPT'])"
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_OPT"}
+    env["PYTHONPATH"] = str(ROOT / "src")
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                       timeout=120, check=True)
+    assert r.stdout.split() == [str(_cache.DEFAULT_OPT)] * 2
+    env["NUMBA_OPT"] = "2"
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                       timeout=120, check=True)
+    assert r.stdout.split() == ["2", "2"]
 
 
 @pytest.mark.parametrize("script, args, words", [
