@@ -15,15 +15,16 @@ post-impact speeds u' in the mirrored labelling solve
 
     Kpost(q') u' = S Kpre(q) u,   S = diag(-1, 1, -1, 1).
 
-All functions accept float64 or complex128 states (complex-step Jacobian).
+Float64 states; ``impact_jacobian`` is exact (to rounding) from the generated
+derivatives of the momentum matrices (no complex-step code is compiled).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from passivewalk.model.dynamics import (CS_STEP, N_STATE, impact_post, impact_pre, jit, solve_linear,
-                       velocities)
+from passivewalk.model.dynamics import (N_STATE, impact_post_derivatives, impact_pre_derivatives,
+                                       jit, jit_inline, lu_factor, lu_solve, velocities)
 
 PI = np.pi
 
@@ -37,17 +38,20 @@ def mirror_configuration(q, out):
     out[3] = 2.0 * PI - q[3]
 
 
-@jit
+@jit_inline
 def impact_map(x, p, out):
-    """Pre-impact state x (8,) -> post-impact, relabelled and mirrored state (8,)."""
+    """Pre-impact state x (8,) -> post-impact, relabelled and mirrored state (8,) (float64)."""
     q = x[0:4]
     u = x[4:8]
     qn = np.empty(4, dtype=x.dtype)
     mirror_configuration(q, qn)
     Kpre = np.empty((4, 4), dtype=x.dtype)
     Kpost = np.empty((4, 4), dtype=x.dtype)
-    impact_pre(q, p, Kpre)
-    impact_post(qn, p, Kpost)
+    # The kernels with derivatives (``impact_jacobian`` needs them anyway) give the same K
+    # bit for bit; using them here saves compiling the plain ones (dK is not needed).
+    dK = np.empty((4, 4, 4), dtype=x.dtype)
+    impact_pre_derivatives(q, p, Kpre, dK)
+    impact_post_derivatives(qn, p, Kpost, dK)
     b = np.empty(4, dtype=x.dtype)
     for i in range(4):
         s = 0.0 * x[0]
@@ -56,28 +60,74 @@ def impact_map(x, p, out):
         b[i] = s
     b[0] = -b[0]
     b[2] = -b[2]
-    un = np.empty(4, dtype=x.dtype)
-    solve_linear(Kpost, b, un)
+    piv = np.empty(4, dtype=np.int64)
+    lu_factor(Kpost, piv)          # the LU kernels of state_jacobian (no extra compile)
+    lu_solve(Kpost, piv, b)
     for i in range(4):
         out[i] = qn[i]
-        out[4 + i] = un[i]
+        out[4 + i] = b[i]
 
 
-@jit
+@jit_inline
 def impact_jacobian(x, p, J):
-    """Jacobian (8, 8) of ``impact_map`` at x by complex steps (exact to rounding)."""
-    xc = np.empty(N_STATE, dtype=np.complex128)
-    yc = np.empty(N_STATE, dtype=np.complex128)
-    for k in range(N_STATE):
-        for i in range(N_STATE):
-            xc[i] = x[i]
-        xc[k] += 1j * CS_STEP
-        impact_map(xc, p, yc)
-        for i in range(N_STATE):
-            J[i, k] = yc[i].imag / CS_STEP
+    """Jacobian (8, 8) of ``impact_map`` at x (float64), from the generated derivatives.
+
+    q' = m(q) is linear (its Jacobian Jm below) and u' = Kpost(q')^-1 S Kpre(q) u, so
+    du'/du = Kpost^-1 S Kpre and
+    du'/dq_k = Kpost^-1 (S dKpre/dq_k u - sum_j dKpost/dq'_j Jm[j, k] u').
+    """
+    q = x[0:4]
+    u = x[4:8]
+    qn = np.empty(4)
+    mirror_configuration(q, qn)
+    Kpre = np.empty((4, 4))
+    dKpre = np.empty((4, 4, 4))
+    Kpost = np.empty((4, 4))
+    dKpost = np.empty((4, 4, 4))
+    impact_pre_derivatives(q, p, Kpre, dKpre)
+    impact_post_derivatives(qn, p, Kpost, dKpost)
+    Jm = np.zeros((4, 4))
+    Jm[0, 0] = -1.0
+    Jm[1, 1] = -1.0
+    Jm[2, 2] = 1.0
+    Jm[2, 3] = 1.0
+    Jm[3, 3] = -1.0
+    S = np.array([-1.0, 1.0, -1.0, 1.0])
+    piv = np.empty(4, dtype=np.int64)
+    lu_factor(Kpost, piv)
+    un = np.empty(4)
+    for i in range(4):
+        s = 0.0
+        for j in range(4):
+            s += Kpre[i, j] * u[j]
+        un[i] = S[i] * s
+    lu_solve(Kpost, piv, un)
+    for i in range(N_STATE):
+        for j in range(N_STATE):
+            J[i, j] = 0.0
+    for i in range(4):
+        for j in range(4):
+            J[i, j] = Jm[i, j]
+    col = np.empty(4)
+    for k in range(4):
+        for i in range(4):
+            col[i] = S[i] * Kpre[i, k]
+        lu_solve(Kpost, piv, col)
+        for i in range(4):
+            J[4 + i, 4 + k] = col[i]
+        for i in range(4):
+            s = 0.0
+            for j in range(4):
+                s += S[i] * dKpre[k, i, j] * u[j]
+                for m in range(4):
+                    s -= Jm[m, k] * dKpost[m, i, j] * un[j]
+            col[i] = s
+        lu_solve(Kpost, piv, col)
+        for i in range(4):
+            J[4 + i, k] = col[i]
 
 
-@jit
+@jit_inline
 def normal_impulse(x_pre, x_post, p):
     """Normal component of the ground's impulse on the new stance foot.
 

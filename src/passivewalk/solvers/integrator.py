@@ -1,7 +1,8 @@
 """Compiled Dormand-Prince 8(5,3) integrator of one stance phase, with heelstrike location.
 
 The method's coefficients are scipy's DOP853 tables (``scipy.integrate._ivp.
-dop853_coefficients``, Hairer, Norsett & Wanner, *Solving ODEs I*, II.10); the
+dop853_coefficients``, Hairer, Norsett & Wanner, *Solving ODEs I*, II.10; copied
+into ``_dop853`` by ``scripts/dop853_tableau.py``, so no scipy import); the
 error norm, step-size control and 7th-order dense output follow the same
 method, written here as numba code so that one stance phase costs no Python
 overhead.
@@ -21,10 +22,10 @@ error control as the state.
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dc
 
+from passivewalk.solvers import _dop853 as _dc
 from passivewalk.model.dynamics import (N_STATE, foot_height, foot_height_rate, hip_height, jit,
-                       normal_force, rhs_variational, rhs_work)
+                                       jit_inline, normal_force, rhs_variational, rhs_work)
 
 N_STAGES = _dc.N_STAGES                       # 12
 N_EXT = _dc.N_STAGES_EXTENDED                 # 16 (3 extra for dense output)
@@ -61,8 +62,13 @@ INFO_T, INFO_MIN_CLEAR, INFO_MIN_N, INFO_NFEV, INFO_NSTEPS, INFO_NREJ, INFO_T_FA
     INFO_MAX_H = range(8)
 N_INFO = 8
 
+#: The small integrator helpers that evaluate the right-hand side are inlined into
+#: their callers at numba-IR level (``jit_inline``): they are then not compiled as
+#: separate kernels, each of which would link, optimise and generate machine code for
+#: the whole equations of motion again (~1 s of a cold start each).
 
-@jit
+
+@jit_inline
 def _f(mode, y, p, out, W):
     """Right-hand side of the integrated system; W: work array (20,) (M then F)."""
     if mode == 0:
@@ -71,7 +77,7 @@ def _f(mode, y, p, out, W):
         rhs_variational(y, p, out)
 
 
-@jit
+@jit_inline
 def _stages(mode, y, h, p, K, s0, s1, W, tmp):
     """Runge-Kutta stages s0 .. s1-1 into K from the earlier ones (tableau A)."""
     n = y.shape[0]
@@ -84,7 +90,7 @@ def _stages(mode, y, h, p, K, s0, s1, W, tmp):
         _f(mode, tmp, p, K[s], W)
 
 
-@jit
+@jit_inline
 def _rk_step(mode, y, f, h, p, K, y_new, f_new, W, tmp):
     """One DOP853 step of size h from (y, f); stages into K[0:13]. Returns error norm
     (unscaled combination, scaled later)."""
@@ -123,7 +129,7 @@ def _error_norm(y, y_new, K, h, rtol, atol):
     return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
 
 
-@jit
+@jit_inline
 def _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp):
     """Dense-output coefficients Fd (7, n) for the accepted step y -> y_new."""
     n = y.shape[0]
@@ -215,7 +221,7 @@ def _crossing_event(Fd, y, s_c, allow_scuff, xs):
     return s_c
 
 
-@jit
+@jit_inline
 def _initial_step(mode, y, f, p, rtol, atol, W):
     """Hairer's starting step-size heuristic (as in scipy's select_initial_step)."""
     n = y.shape[0]
@@ -375,9 +381,14 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         has_max = gd_prev > 0.0 >= gd_new
         s_event = 2.0
         have_Fd = crossing or has_min or has_max
-        if have_Fd:
+        recording = 0 < n_rec <= m_dense and n_rec < m_rec
+        if have_Fd or recording:
+            # One call site for the step's dense output (each call site of an inlined
+            # helper is compiled again).  Without a crossing or an extremum there is no
+            # event, so computing it here for the recording changes nothing.
             _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp)
             nfev += N_EXT - N_STAGES - 1
+        if have_Fd:
             if has_min:
                 s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
                 h_x = _dense_h(Fd, y, s_x, p, 0)
@@ -432,10 +443,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
                 break
             status = STATUS_OK
             break
-        if 0 < n_rec <= m_dense and n_rec < m_rec:
-            if not have_Fd:
-                _dense_coeffs(mode, y, y_new, f, f_new, h, p, K, Fd, W, tmp)
-                nfev += N_EXT - N_STAGES - 1
+        if recording:
             _store_dense(Fd, rec_F[n_rec - 1])
         t += h
         for i in range(n):
