@@ -128,7 +128,7 @@ def walker_branch(param: str, preset: str = "coleman2001", changes: dict | None 
 
 
 def run_branch(spec: dict) -> tuple[list[dict], list[dict]]:
-    """One branch from a plain spec (the future Snakemake job's one call).
+    """One branch from a plain spec (the call of the workflow's branch job).
 
     spec keys: ``param`` (required), ``preset`` ("coleman2001"), ``set`` ({name: value}),
     ``to`` (None), ``max_points`` (200), ``rtol``/``atol`` (1e-12), ``ds_max`` (0.05),
