@@ -7,10 +7,10 @@ variant once per session (module-scoped fixtures):
   its aggregated studies and its basin slice are compared with the committed
   expected results (.test/expected/*.csv: rows sorted, floats to 1e-9);
 * run B: ``--cores 1``, killed (SIGKILL of the whole process group) in the
-  middle of a column job, unlocked and rerun (both: the studies' aggregates,
-  the grid chain the kill interrupts): no partial Parquet after the kill, the
-  rerun computes only what is missing, and the final content is identical to
-  run A's (a second run, other core count, same bytes of data);
+  middle of a column job, unlocked and rerun (both: every data file, no
+  figures): no partial Parquet after the kill, the rerun computes only what
+  is missing, and the final content is identical to run A's (a second run,
+  other core count, same bytes of data);
 * a dry run of the default config, ``--lint``, and bad configs that must fail
   before any job runs, naming the problem;
 * the query examples of docs/workflow.md (and README.md, once copied there);
@@ -21,6 +21,7 @@ variant once per session (module-scoped fixtures):
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 import shutil
@@ -130,11 +131,11 @@ def run_a(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def run_b(tmp_path_factory, run_a):
-    """--cores 1, SIGKILLed mid-job, then unlocked and rerun to completion -- of the
-    studies' aggregates, the part of the workflow the kill interrupts (the grid
-    chain runs first); the rest is run A's business."""
+    """--cores 1, SIGKILLed mid-job, then unlocked and rerun to completion -- of
+    every data file (studies, basins, rays, decay, optimisation, branches,
+    boundaries); figures, the animation and the report are run A's business."""
     d = _workdir(tmp_path_factory, "run_b")
-    targets = [P.STUDY.format(study=s) for s in _studies()]
+    targets = P.all_outputs(dataclasses.replace(_plan(), figures=False))
     cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
            "--directory", str(d), "--cores", "1", *targets]
     out = open(d / "interrupted.out", "w")
@@ -514,8 +515,6 @@ def test_rerun_and_cores_give_identical_content(run_a, run_b):
         for rel in [*rels, P.OPT_HISTORY.format(opt=name)]:
             a, b = D.read_table(run_a / rel), D.read_table(d / rel)
             assert exact_mismatches(a, b, ("start_id", "evaluation")) == [], rel
-    for f in _figures(run_a):             # figures and the animation: the same bytes
-        assert f.read_bytes() == (d / f.relative_to(run_a)).read_bytes(), f
     pa_ = {p.relative_to(run_a): D.read_table(p) for p in _parts(run_a)}
     pb_ = {p.relative_to(d): D.read_table(p) for p in _parts(d)}
     assert pa_.keys() == pb_.keys()
