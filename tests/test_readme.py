@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Printed commands not run here, and why.
 SKIPPED = {
-    "python -m pip install -e . && snakemake --cores 2": "installs and runs the main study (hours)",
+    "python -m pip install -e . && snakemake --cores 2": "installs and runs the main study (~3 min; measured by hand, README)",
     'python -m pip install -e ".[test]" && python -m pytest': "installs and runs this suite",
     "pip install snakemake-executor-plugin-slurm": "installs a package",
     "export PASSIVEWALK_CACHE_DIR=/shared/scratch/$USER/passivewalk-cache":

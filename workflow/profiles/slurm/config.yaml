@@ -31,11 +31,11 @@ set-resources:
   spine:
     runtime: 30
   column:
-    runtime: 30             # 41 points: seconds; folds cost more
+    runtime: 30             # a column job: 2000 points ~10 s; dear points (feet) cost more
     mem_mb: 1500
 set-threads:
-  # 2: the two directions (up/down from the spine) run concurrently, halving a
-  # long column's wall time.  Locally 1 is better (a job's ~2 s of start-up
-  # dominates a 41-point column, and two 1-thread jobs overlap it).
+  # 2: the branches (up/down from each spine point) of a column job's columns
+  # share two threads.  Locally 1 is better: several 1-thread jobs overlap
+  # their start-ups (~1 s each).
   column: 2
   spine: 2
