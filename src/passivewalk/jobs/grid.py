@@ -57,15 +57,15 @@ def run_column(spec: Mapping[str, Any] | Study, cols: int | Sequence[int], sourc
     columns ``cols`` (one or several), write their rows -- each with its ``col``
     -- as one part file of the hive dataset (no ``study`` column)."""
     study = as_study(spec)
-    cols = [int(cols)] if isinstance(cols, (int, str)) else [int(c) for c in cols]
+    cols = [int(cols)] if isinstance(cols, int) else [int(c) for c in cols]
     if study.has_grid:
-        recs = {}
-        for r in read_records(source, study, "spine"):
-            recs.setdefault(r["col"], []).append(r)
-        bad = [c for c in cols if len(recs.get(c, ())) != 1]
-        if bad:
-            raise ValueError(f"{source}: no single spine record for col {bad[0]}")
-        sources = [recs[c][0] for c in cols]
+        spine = read_records(source, study, "spine")
+        sources = []
+        for c in cols:
+            src = [r for r in spine if r["col"] == c]
+            if len(src) != 1:
+                raise ValueError(f"{source}: no single spine record for col {c}")
+            sources.append(src[0])
     else:
         [seed_rec] = read_records(source, study, "seed")
         sources = [seed_rec]
@@ -92,10 +92,10 @@ def run_aggregate(spec: Mapping[str, Any] | Study, parts: Sequence[str], output:
 def run_reproduction(spec: Mapping[str, Any] | Study, aggregate: str, output: str, *,
                      threads: int = 1) -> None:
     """Reproduction job: the study's gait vs the published values, as CSV."""
+    import pandas as pd             # here: the other grid jobs do without it
+
     study = as_study(spec)
     recs = read_records(aggregate, study, "aggregate")
-    import pandas as pd
-
     rows = reproduction_rows(study, recs[0])
     for r in rows:
         log.info("%-18s paper %.7f ours %.10f diff %+.2e (bound %.0e) %s", r["quantity"],
