@@ -145,13 +145,15 @@ MUTANTS: list[Mutant] = [
            kind="validation",
            old_tests=("tests/test_faults.py::test_random_config_edits_fail_naming_the_key",)),
     Mutant("aggregate_order_by_mtime", "aggregate rows in part-file modification order, not (col, row)",
-           (("jobs/grid.py", "    for p in parts:\n        table = checked_table(",
-             "    for p in sorted(parts, key=__import__('os').path.getmtime):\n"
-             "        table = checked_table(", 1),
-            ("study/fanout.py", "    recs.sort(key=lambda r: (r[\"col\"], r[\"row\"]))\n    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"
-             "    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]\n    if keys != want:",
-             "    keys = [(r[\"col\"], r[\"row\"]) for r in recs]\n"
-             "    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]\n    if sorted(keys) != want:", 1)),
+           (("jobs/aggregate.py",
+             "    tables = [checked_table(p, \"column\", config_hash=study.config_hash) for p in parts]",
+             "    tables = [checked_table(p, \"column\", config_hash=study.config_hash)\n"
+             "              for p in sorted(parts, key=__import__('os').path.getmtime)]", 1),
+            ("study/aggregate.py", "    order = np.lexsort((row, col))\n",
+             "    order = np.arange(len(col))\n    _o = np.lexsort((row, col))\n", 1),
+            ("study/aggregate.py", "np.array_equal(col[order], want_col)\n"
+             "            and np.array_equal(row[order], want_row)",
+             "np.array_equal(col[_o], want_col)\n            and np.array_equal(row[_o], want_row)", 1)),
            ("tests/test_faults.py::test_corrupt_part_names_the_file_and_overwrites_nothing",),
            kind="dataset",
            old_tests=("tests/test_faults.py::test_corrupt_part_names_the_file_and_overwrites_nothing",)),

@@ -52,7 +52,7 @@ def tiny_parts(tmp_path_factory):
     study = SP.load_studies(cfg)["tiny"]
     spec = study.to_dict()
     JG.run_seed(spec, str(d / "seed.parquet"))
-    JG.run_spine(spec, str(d / "seed.parquet"), str(d / "spine.parquet"))
+    JG.run_spine(spec, str(d / "spine.parquet"))
     parts = []
     assert study.n_jobs >= 2
     for k in range(study.n_jobs):

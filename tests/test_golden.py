@@ -89,7 +89,7 @@ def test_fresh_computation_agrees_with_expected(tmp_path):
     study = load_studies(cfg)["tiny"]
     spec = study.to_dict()
     JG.run_seed(spec, str(tmp_path / "seed.parquet"))
-    JG.run_spine(spec, str(tmp_path / "seed.parquet"), str(tmp_path / "spine.parquet"))
+    JG.run_spine(spec, str(tmp_path / "spine.parquet"))
     parts = []
     for k in range(study.n_jobs):
         out = tmp_path / f"part-{k}.parquet"

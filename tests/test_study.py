@@ -248,14 +248,28 @@ def test_invalid_parameters_end_the_branch(tiny, seed_rec):
 
 
 def test_aggregate_checks_completeness(tiny):
-    rows = [[{"col": i, "row": j, "status": "ok"} for j in range(3)] for i in (2, 0, 1)]
-    recs = SF.aggregate_records(tiny, rows)
-    assert [(r["col"], r["row"]) for r in recs] == [(i, j) for i in range(3) for j in range(3)]
-    assert all(r["study"] == "tiny" for r in recs)
+    """The aggregate sorts the parts' rows by (col, row), labels them with the study,
+    and refuses a grid with a point missing or twice."""
+    from passivewalk.study.aggregate import aggregate_table
+    from passivewalk.study.dataset import records_to_table
+
+    base = dict(tiny.seed_values(), status="ok", reason="", stable=False, iterations=0,
+                continuation_steps=0, seconds=0.0)
+    n_cols, n_rows = tiny.n_cols, tiny.n_rows
+    parts = [records_to_table([dict(base, col=i, row=j, seconds=float(10 * i + j))
+                               for j in reversed(range(n_rows))], None, partitioned=True)
+             for i in reversed(range(n_cols))]
+    table = aggregate_table(tiny, parts, {"kind": "aggregate"})
+    assert list(zip(table["col"].to_pylist(), table["row"].to_pylist())) == \
+        [(i, j) for i in range(n_cols) for j in range(n_rows)]
+    assert table["seconds"].to_pylist() == [float(10 * i + j) for i in range(n_cols)
+                                            for j in range(n_rows)]
+    assert set(table["study"].to_pylist()) == {"tiny"}
+    assert table.schema.metadata is not None
     with pytest.raises(ValueError, match="incomplete"):
-        SF.aggregate_records(tiny, rows[:2])
+        aggregate_table(tiny, parts[:-1], None)
     with pytest.raises(ValueError, match="incomplete"):
-        SF.aggregate_records(tiny, rows + rows[:1])
+        aggregate_table(tiny, parts + parts[:1], None)
 
 
 def test_column_of_gridless_study_is_the_seed(studies):

@@ -17,21 +17,51 @@ __version__ = "0.1.0"
 
 from passivewalk import _cache
 
-NUMBA_CACHE = _cache.configure()     # before any compiled kernel is defined
+NUMBA_CACHE = _cache.configure()     # before numba is imported (by any compiled kernel)
+
+#: The public names, each imported from its module on first access (PEP 562):
+#: ``import passivewalk.study.plan`` (the workflow's Snakefile, a job that only
+#: reads and writes tables) then costs no numba import and no kernel module.
+_LAZY = {
+    "ContinuationResult": "passivewalk.solvers.continuation",
+    "continue_gait": "passivewalk.solvers.continuation",
+    "FixedPointResult": "passivewalk.solvers.fixedpoint",
+    "fd_jacobian": "passivewalk.solvers.fixedpoint",
+    "find_fixed_point": "passivewalk.solvers.fixedpoint",
+    "GaitSolution": "passivewalk.analyses.gait",
+    "gait_to_dict": "passivewalk.analyses.gait",
+    "solve_gait": "passivewalk.analyses.gait",
+    "PARAM_NAMES": "passivewalk.model.parameters",
+    "PRESETS": "passivewalk.model.parameters",
+    "ParameterError": "passivewalk.model.parameters",
+    "Parameters": "passivewalk.model.parameters",
+    "ParameterWarning": "passivewalk.model.parameters",
+    "Preset": "passivewalk.model.parameters",
+    "get_preset": "passivewalk.model.parameters",
+    "STATUS_NAMES": "passivewalk.solvers.stepmap",
+    "Options": "passivewalk.solvers.stepmap",
+    "StepResult": "passivewalk.solvers.stepmap",
+    "Walker": "passivewalk.solvers.stepmap",
+    "GaitMetrics": "passivewalk.solvers.metrics",
+    "gait_metrics": "passivewalk.solvers.metrics",
+}
+
+__all__ = ["__version__", *_LAZY]
 
 
-from passivewalk.solvers.continuation import ContinuationResult, continue_gait
-from passivewalk.solvers.fixedpoint import FixedPointResult, fd_jacobian, find_fixed_point
-from passivewalk.analyses.gait import GaitSolution, gait_to_dict, solve_gait
-from passivewalk.model.parameters import (PARAM_NAMES, PRESETS, ParameterError, Parameters, ParameterWarning,
-                         Preset, get_preset)
-from passivewalk.solvers.stepmap import STATUS_NAMES, Options, StepResult, Walker
-from passivewalk.solvers.metrics import GaitMetrics, gait_metrics
+def __getattr__(name: str):
+    """A public name (imported from its module now) or a subpackage."""
+    import importlib
 
-__all__ = [
-    "__version__", "PARAM_NAMES", "PRESETS", "Parameters", "ParameterError", "ParameterWarning",
-    "Preset", "get_preset", "Options", "Walker", "StepResult", "STATUS_NAMES",
-    "FixedPointResult", "find_fixed_point", "fd_jacobian", "ContinuationResult",
-    "continue_gait", "GaitSolution", "solve_gait", "gait_to_dict", "GaitMetrics",
-    "gait_metrics",
-]
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value          # the next access is a plain lookup
+        return value
+    try:
+        return importlib.import_module(f"{__name__}.{name}")
+    except ModuleNotFoundError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))

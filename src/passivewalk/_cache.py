@@ -36,10 +36,22 @@ DEFAULT_OPT = 1
 _CONSTANT_MODULES = ("_generated.py", "_dop853.py")
 
 
+def _numba_version_and_opt() -> tuple[str, str]:
+    """numba's version and optimisation level, without importing numba if it is not
+    imported yet (its import is ~0.5 s, which a job that only reads tables, or the
+    workflow's Snakefile, need not pay)."""
+    if "numba" in sys.modules:
+        numba = sys.modules["numba"]
+        return numba.__version__, str(int(numba.config.OPT))
+    from importlib.metadata import version
+    opt = os.environ.get("NUMBA_OPT", "3")     # numba's own default
+    return version("numba"), str(int(opt)) if opt.strip().isdigit() else opt.strip()
+
+
 def source_hash() -> str:
-    import numba
-    h = hashlib.sha256(numba.__version__.encode())
-    h.update(f"opt={int(numba.config.OPT)}".encode())
+    numba_version, opt = _numba_version_and_opt()
+    h = hashlib.sha256(numba_version.encode())
+    h.update(f"opt={opt}".encode())
     for f in sorted(_PKG.rglob("*.py")):
         data = f.read_bytes()
         if b"jit" in data or f.name in _CONSTANT_MODULES:
@@ -57,10 +69,17 @@ def cache_dir() -> Path:
 
 def configure() -> Path:
     """Point numba's cache at :func:`cache_dir` (before any kernel is defined); set
-    ``NUMBA_OPT`` to :data:`DEFAULT_OPT` if it is unset and numba not yet imported."""
+    ``NUMBA_OPT`` to :data:`DEFAULT_OPT` if it is unset and numba not yet imported.
+
+    numba is not imported here: if it is not yet, the environment tells it where
+    the cache is when it is (``NUMBA_CACHE_DIR``; ``PASSIVEWALK_CACHE_DIR`` is set
+    to the base directory, so that a child process computes its own
+    ``numba-<hash>`` below the same base rather than below this one)."""
     if "NUMBA_OPT" not in os.environ and "numba" not in sys.modules:
         os.environ["NUMBA_OPT"] = str(DEFAULT_OPT)
-    import numba
     path = cache_dir()
-    numba.config.CACHE_DIR = str(path)
+    os.environ["PASSIVEWALK_CACHE_DIR"] = str(path.parent)
+    os.environ["NUMBA_CACHE_DIR"] = str(path)
+    if "numba" in sys.modules:          # already imported: its config was read
+        sys.modules["numba"].config.CACHE_DIR = str(path)
     return path

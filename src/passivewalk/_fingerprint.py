@@ -22,8 +22,8 @@ import ast
 import functools
 import hashlib
 from pathlib import Path
+from typing import Iterator
 
-import numba   # its version is part of every fingerprint: the kernels are numba's output
 
 __all__ = ["PACKAGE_ROOT", "module_path", "imports_of", "closure", "fingerprint"]
 
@@ -61,13 +61,27 @@ def imports_of(name: str, root: Path = PACKAGE_ROOT, *, lazy: bool = True) -> se
     return set(_imports(name, Path(root), lazy, str(path), st.st_mtime_ns, st.st_size))
 
 
+def _statements(body: list) -> Iterator[ast.stmt]:
+    """Every statement in ``body``, nested ones (in functions, classes, if/try/with
+    blocks) included; expressions are not entered (an import is a statement), which
+    keeps the generated equations' huge expression trees out of the walk."""
+    todo = list(reversed(body))
+    while todo:
+        node = todo.pop()
+        yield node
+        for name in ("body", "orelse", "finalbody", "handlers", "cases"):
+            children = getattr(node, name, None)
+            if isinstance(children, list):
+                todo.extend(reversed([c for c in children if isinstance(c, ast.AST)]))
+
+
 @functools.lru_cache(maxsize=None)
 def _imports(name: str, root: Path, lazy: bool, path_s: str, mtime_ns: int,
              size: int) -> frozenset[str]:
     path = Path(path_s)
     tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
     is_pkg = path.name == "__init__.py"
-    nodes = ast.walk(tree) if lazy else iter(tree.body)
+    nodes = _statements(tree.body) if lazy else iter(tree.body)
     out: set[str] = set()
     for node in nodes:
         if isinstance(node, ast.Import):
@@ -107,12 +121,23 @@ def closure(*names: str, root: Path = PACKAGE_ROOT) -> tuple[str, ...]:
 
 @functools.lru_cache(maxsize=None)
 def _fingerprint(names: tuple[str, ...], root: Path) -> str:
-    h = hashlib.sha256(f"numba {numba.__version__}\0".encode())
+    # numba's version is part of every fingerprint (the kernels are numba's
+    # output); read from its metadata, as importing numba costs ~0.5 s
+    h = hashlib.sha256(f"numba {_numba_version()}\0".encode())
     for n in closure(*names, root=root):
         p = module_path(n, root)
         h.update(n.encode() + b"\0" + p.read_bytes() + b"\0")
     version = _version(root)
     return f"{version}+{h.hexdigest()[:16]}"
+
+
+@functools.lru_cache(maxsize=None)
+def _numba_version() -> str:
+    import sys
+    if "numba" in sys.modules:
+        return sys.modules["numba"].__version__
+    from importlib.metadata import version
+    return version("numba")
 
 
 def _version(root: Path) -> str:

@@ -1,5 +1,5 @@
-# The fan-out: warm cache -> seed -> spine -> column jobs (each several grid
-# columns: Study.job_columns) -> aggregate.
+# The fan-out: warm cache -> spine (which solves the seed too) -> column jobs
+# (each several grid columns: Study.job_columns) -> aggregate.
 # Every rule runs its job (passivewalk.jobs.registry) through JOB_SCRIPT; `code`
 # is the fingerprint of the code the job imports (a change reruns the rule).
 # priority 10: the grid chain is the longest path of a study, so it starts
@@ -41,8 +41,8 @@ rule seed:
 
 rule spine:
     input:
-        warm=P.WARM,
-        seed=P.SEED,
+        warm=P.WARM,    # not the seed: the spine job solves the seed gait itself,
+                        # so the two run side by side
     output:
         P.SPINE,
     params:

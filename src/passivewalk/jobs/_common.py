@@ -19,7 +19,7 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 from passivewalk import __version__
 from passivewalk._fingerprint import fingerprint
 from passivewalk.model.parameters import ParameterWarning
-from passivewalk.solvers.stepmap import thread_count
+from passivewalk.solvers.threads import thread_count
 from passivewalk.study.config import Study
 from passivewalk.study.dataset import (FORMAT_VERSION, git_info, read_metadata, read_table,
                                        records_to_table, table_from_frame, write_table_atomic)

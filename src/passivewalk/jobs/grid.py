@@ -12,11 +12,10 @@ from typing import Any, Mapping, Sequence
 
 from passivewalk import __version__
 from passivewalk._files import atomic_write, write_text_atomic
-from passivewalk.jobs._common import (as_study, checked_table, job, job_fingerprint, log,
-                                      read_records, write_records)
+from passivewalk.jobs._common import as_study, job, job_fingerprint, log, read_records, write_records
+from passivewalk.jobs.aggregate import run_aggregate  # noqa: F401 (the grid jobs, all here)
 from passivewalk.study.config import Study
-from passivewalk.study.fanout import (aggregate_records, solve_columns, solve_seed, solve_spine,
-                                      warm_cache)
+from passivewalk.study.fanout import solve_columns, solve_seed, solve_spine, warm_cache
 from passivewalk.study.rows import reproduction_rows
 
 __all__ = ["CODE", "run_warm_cache", "run_seed", "run_spine", "run_column", "run_aggregate",
@@ -42,12 +41,12 @@ def run_seed(spec: Mapping[str, Any] | Study, output: str, *, threads: int = 1) 
 
 
 @job
-def run_spine(spec: Mapping[str, Any] | Study, seed: str, output: str, *,
-              threads: int = 1) -> None:
-    """Spine job: read the seed file, continue along the first axis, write the spine."""
+def run_spine(spec: Mapping[str, Any] | Study, output: str, *, threads: int = 1) -> None:
+    """Spine job: solve the seed gait (as the seed job does: the same record, so the
+    spine does not wait for the seed job), continue along the first axis, write the
+    spine."""
     study = as_study(spec)
-    [seed_rec] = read_records(seed, study, "seed")
-    write_records(study, solve_spine(study, seed_rec, threads), output, "spine", CODE)
+    write_records(study, solve_spine(study, solve_seed(study), threads), output, "spine", CODE)
 
 
 @job
@@ -75,17 +74,6 @@ def run_column(spec: Mapping[str, Any] | Study, cols: int | Sequence[int], sourc
         log.info("col %d: %d rows, %d gaits, %d stable", c, len(mine),
                  sum(r["status"] == "ok" for r in mine), sum(bool(r["stable"]) for r in mine))
     write_records(study, rows, output, "column", CODE, cols=cols, partitioned=True)
-
-
-@job
-def run_aggregate(spec: Mapping[str, Any] | Study, parts: Sequence[str], output: str, *,
-                  threads: int = 1) -> None:
-    """Aggregate job: every part of a study into one file sorted by (col, row)."""
-    study = as_study(spec)
-    loaded = [checked_table(p, "column", config_hash=study.config_hash).to_pylist()
-              for p in parts]
-    recs = aggregate_records(study, loaded)
-    write_records(study, recs, output, "aggregate", CODE)
 
 
 @job

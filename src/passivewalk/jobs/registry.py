@@ -50,10 +50,11 @@ _OPT = "passivewalk.jobs.optimize"
 RULES: dict[str, Job] = {
     "warm_cache": Job(_GRID, "run_warm_cache", lambda s: (_out(s),)),
     "seed": Job(_GRID, "run_seed", lambda s: (s.params.spec, _out(s))),
-    "spine": Job(_GRID, "run_spine", lambda s: (s.params.spec, s.input.seed, _out(s))),
+    "spine": Job(_GRID, "run_spine", lambda s: (s.params.spec, _out(s))),
     "column": Job(_GRID, "run_column",
                   lambda s: (s.params.spec, s.params.cols, s.input.source, _out(s))),
-    "aggregate": Job(_GRID, "run_aggregate", lambda s: (s.params.spec, list(s.input), _out(s))),
+    "aggregate": Job("passivewalk.jobs.aggregate", "run_aggregate",
+                     lambda s: (s.params.spec, list(s.input), _out(s))),
     "reproduction": Job(_GRID, "run_reproduction",
                         lambda s: (s.params.spec, s.input[0], _out(s))),
     "basin_slice": Job(_BASIN, "run_basin_slice",

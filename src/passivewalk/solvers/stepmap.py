@@ -13,8 +13,6 @@ kernels (``_step_kernel`` behind ``_step_core``, ``_step_core_dense`` and
 
 from __future__ import annotations
 
-import math
-import os
 from dataclasses import dataclass, field
 
 import numba as nb
@@ -25,6 +23,8 @@ from passivewalk.model.dynamics import (N_STATE, N_VAR, foot_height, foot_height
                        hip_height, jit, normal_force, rhs_work)
 from passivewalk.model.impact import impact_jacobian, impact_map, normal_impulse
 from passivewalk.model.parameters import Parameters
+from passivewalk.solvers.options import Options
+from passivewalk.solvers.threads import default_threads, thread_count  # noqa: F401 (re-exported)
 
 STATUS_NAMES = {
     I.STATUS_OK: "ok",
@@ -51,40 +51,6 @@ INFO_HD_POST = I.N_INFO + 4  # new swing foot's dh/dt after the impact
 INFO_IMPULSE = I.N_INFO + 5  # normal impulse at heelstrike
 INFO_HIP = I.N_INFO + 6     # stance hip height at the end
 N_STEP_INFO = I.N_INFO + 7
-
-
-@dataclass(frozen=True)
-class Options:
-    """Integration and failure-detection options of the step map.
-
-    rtol, atol : DOP853 tolerances (every state component, and the variational
-        matrix when the Jacobian is integrated).
-    t_max : no heelstrike within this time -> ``no_heelstrike``.
-    max_steps : integrator step limit -> ``max_steps``.
-    hip_min : stance hip below this height -> ``fell``.
-    ground_tol : initial swing-foot height below -ground_tol -> ``invalid_state``.
-    allow_scuff : let the swing foot pass through the ground mid-swing (while
-        theta_sw >= pi) instead of failing with ``scuff``; the gait is then found
-        with min_clearance < 0 and reported as not stable.  For parameter studies.
-    """
-
-    rtol: float = 1e-12
-    atol: float = 1e-12
-    t_max: float = 5.0
-    max_steps: int = 20000
-    hip_min: float = 0.5
-    ground_tol: float = 1e-6
-    allow_scuff: bool = False
-
-    def __post_init__(self) -> None:
-        for name in ("rtol", "atol", "t_max", "hip_min"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"option {name}: must be a positive finite number, got {v!r}")
-        if not (isinstance(self.max_steps, int) and self.max_steps > 0):
-            raise ValueError(f"option max_steps: must be a positive integer, got {self.max_steps!r}")
-        if not (self.ground_tol >= 0):
-            raise ValueError(f"option ground_tol: must be >= 0, got {self.ground_tol!r}")
 
 
 # Empty buffers for the step kernel's unused outputs.
@@ -473,27 +439,3 @@ class Walker:
             step_batch(X, *self._args(ground_tol), X_out, status, info,
                        self.options.allow_scuff)
         return X_out, [STATUS_NAMES[int(s)] for s in status], info
-
-
-class thread_count:
-    """Context manager: numba's thread count for parallel kernels (None: unchanged)."""
-
-    def __init__(self, threads: int | None):
-        self.threads = threads
-        self._old = None
-
-    def __enter__(self):
-        if self.threads is not None:
-            n = max(1, min(int(self.threads), nb.config.NUMBA_NUM_THREADS))
-            self._old = nb.get_num_threads()
-            nb.set_num_threads(n)
-        return self
-
-    def __exit__(self, *exc):
-        if self._old is not None:
-            nb.set_num_threads(self._old)
-        return False
-
-
-def default_threads() -> int:
-    return int(os.environ.get("PASSIVEWALK_THREADS", "1"))

@@ -20,7 +20,7 @@ import numpy as np
 
 from passivewalk.model.parameters import (PRESETS, ParameterError, Parameters,
                                           ParameterWarning, get_preset)
-from passivewalk.solvers.stepmap import Options
+from passivewalk.solvers.options import Options
 from passivewalk.study._validate import StudyConfigError, finite
 from passivewalk.study.schema import check_definition, default
 from passivewalk.study.dataset import FORMAT_VERSION, config_hash

@@ -44,7 +44,7 @@ from passivewalk.study.config import Study, Target
 from passivewalk.study.rows import describe, gait_record, params_of, state_of
 
 __all__ = ["follow_branch", "split_branches", "solve_seed", "solve_spine", "solve_column",
-           "solve_columns", "aggregate_records", "warm_cache"]
+           "solve_columns", "warm_cache"]
 
 log = logging.getLogger("passivewalk.study")
 
@@ -226,28 +226,6 @@ def solve_columns(study: Study, cols: Sequence[int], sources: Sequence[Mapping[s
     what = f"col={cols[0]}" if len(cols) == 1 else f"{len(cols)} columns"
     out += _run_branches(study, tasks, threads, f"{what} from the spine")
     return sorted(out, key=lambda r: (r["col"], r["row"]))
-
-
-def aggregate_records(study: Study, parts: Sequence[Sequence[Mapping]]) -> list[dict]:
-    """All grid records of a study (the rows of its part files, each with its
-    ``col``) sorted by (col, row); checks completeness (every grid point exactly
-    once) and raises ValueError otherwise."""
-    recs = []
-    for rows in parts:
-        for r in rows:
-            r = dict(r)
-            r.update(study=study.name)
-            recs.append(r)
-    recs.sort(key=lambda r: (r["col"], r["row"]))
-    keys = [(r["col"], r["row"]) for r in recs]
-    want = [(i, j) for i in range(study.n_cols) for j in range(study.n_rows)]
-    if keys != want:
-        missing = sorted(set(want) - set(keys))
-        extra = sorted(set(keys) - set(want))
-        raise ValueError(f"study {study.name!r}: grid incomplete or duplicated "
-                         f"(missing {missing[:5]}, unexpected {extra[:5]}, "
-                         f"{len(keys)} rows for {len(want)} points)")
-    return recs
 
 
 def warm_cache() -> dict[str, Any]:
