@@ -154,7 +154,8 @@ MUTANTS: list[Mutant] = [
             ("study/aggregate.py", "np.array_equal(col[order], want_col)\n"
              "            and np.array_equal(row[order], want_row)",
              "np.array_equal(col[_o], want_col)\n            and np.array_equal(row[_o], want_row)", 1)),
-           ("tests/test_faults.py::test_corrupt_part_names_the_file_and_overwrites_nothing",),
+           ("tests/test_faults.py::test_corrupt_part_names_the_file_and_overwrites_nothing",
+            "tests/test_study.py::test_aggregate_checks_completeness"),
            kind="dataset",
            old_tests=("tests/test_faults.py::test_corrupt_part_names_the_file_and_overwrites_nothing",)),
     Mutant("gait_scales_full_range", "gait scales are the full range, not half of it",

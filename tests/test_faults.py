@@ -87,6 +87,9 @@ def test_corrupt_part_names_the_file_and_overwrites_nothing(tiny_parts, tmp_path
     rebuilt = pq.read_table(agg)
     assert rebuilt.num_rows == table_before.num_rows > 0
     assert D.tables_equal(rebuilt, table_before)
+    # sorted by (col, row), whatever the order of the parts (part 0 holds cols 0 and 2)
+    keys = list(zip(rebuilt["col"].to_pylist(), rebuilt["row"].to_pylist()))
+    assert keys == sorted(keys)
 
 
 def test_disk_full_leaves_no_partial_file(tmp_path, monkeypatch):

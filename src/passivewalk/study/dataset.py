@@ -226,7 +226,10 @@ def read_table(path: str | os.PathLike) -> pa.Table:
 
     A missing, truncated or corrupt file raises :class:`DatasetError` naming it."""
     try:
-        return pq.read_table(path)
+        # ParquetFile, not pq.read_table: that builds a pyarrow.dataset, whose
+        # import (pandas with it) costs every job ~0.4 s
+        with pq.ParquetFile(path) as f:
+            return f.read()
     except FileNotFoundError:
         raise DatasetError(f"{path}: no such dataset file") from None
     except (pa.ArrowException, OSError) as exc:
