@@ -29,9 +29,10 @@ __all__ = ["StudyConfigError", "SolverSettings", "Axis", "Seed", "Target", "Stud
            "POINTS_PER_JOB", "MIN_COLUMN_JOBS", "parse_study", "reproduce_studies"]
 
 #: Grid points per column job when a study does not set ``column_jobs``: a job
-#: then solves for long enough (~10 s) that its start-up (a Python process,
-#: imports, loading the compiled kernels: ~1 s) stays a small part of it ...
-POINTS_PER_JOB = 2000
+#: then solves for long enough (~25 s at ~5 ms a point) that its start-up (a
+#: Python process, imports, loading the compiled kernels: ~1.5 s of CPU) stays a
+#: small part of it ...
+POINTS_PER_JOB = 5000
 #: ... but at least this many jobs (if there are as many columns): a point can
 #: cost 100 times another (the foot-shape map's ~0.3 s against ~3 ms), so a
 #: small grid of dear points still fans out over a few cores.

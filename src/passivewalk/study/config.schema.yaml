@@ -147,7 +147,7 @@ $defs:
       column_jobs:
         description: >-
           jobs the grid's columns are dealt to, round-robin (job k solves columns k,
-          k + n, k + 2n, ...); default: one job per 2000 grid points, at least 4; at most one per column. Results do not
+          k + n, k + 2n, ...); default: one job per 5000 grid points, at least 4; at most one per column. Results do not
           depend on it; on a cluster, set it to the number of jobs to run at once
         type: integer
         minimum: 1
