@@ -1,8 +1,8 @@
 """A grid study's part files joined into one table, sorted by (col, row), checked complete.
 
-Arrow-level (no row dicts, no compiled code): the aggregate job of a
-10,000-point study then costs a fraction of a second, and the values are
-copied, not converted.  The rows are those :func:`passivewalk.study.fanout.
+Arrow-level (no row dicts, no compiled code, no pandas: see
+:mod:`passivewalk.study.arrowcols`): the aggregate job of a 10,000-point study
+then costs a fraction of a second, and the values are copied, not converted.  The rows are those :func:`passivewalk.study.fanout.
 solve_columns` produced; this module only orders, checks and labels them.
 """
 
@@ -13,6 +13,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pyarrow as pa
 
+from passivewalk.study.arrowcols import column_array, int_values, repeat_string
 from passivewalk.study.config import Study
 from passivewalk.study.dataset import arrow_schema
 
@@ -33,8 +34,8 @@ def aggregate_table(study: Study, parts: Sequence[pa.Table],
     tables = [t.replace_schema_metadata(None).select(part_schema.names).cast(part_schema)
               for t in parts]
     joined = pa.concat_tables(tables) if tables else part_schema.empty_table()
-    col = np.asarray(joined["col"].to_numpy(zero_copy_only=False), dtype=np.int64)
-    row = np.asarray(joined["row"].to_numpy(zero_copy_only=False), dtype=np.int64)
+    col = int_values(joined["col"]).astype(np.int64)
+    row = int_values(joined["row"]).astype(np.int64)
     order = np.lexsort((row, col))
     n_cols, n_rows = study.n_cols, study.n_rows
     want_col = np.repeat(np.arange(n_cols), n_rows)
@@ -46,8 +47,8 @@ def aggregate_table(study: Study, parts: Sequence[pa.Table],
         raise ValueError(f"study {study.name!r}: grid incomplete or duplicated "
                          f"(missing {sorted(want - keys)[:5]}, unexpected "
                          f"{sorted(keys - want)[:5]}, {len(col)} rows for {len(want)} points)")
-    joined = joined.take(pa.array(order)).combine_chunks()
+    joined = joined.take(column_array(order.tolist(), pa.int64())).combine_chunks()
     n = joined.num_rows
-    arrays = [pa.array([study.name] * n, type=f.type) if f.name == "study" else joined[f.name]
+    arrays = [repeat_string(study.name, n) if f.name == "study" else joined[f.name]
               for f in schema]
     return pa.Table.from_arrays(arrays, schema=schema)

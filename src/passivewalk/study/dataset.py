@@ -46,6 +46,7 @@ import pyarrow.parquet as pq
 from passivewalk._files import atomic_write, canonical_json
 from passivewalk.model.names import (LENGTH, PARAM_NAMES, PARAM_UNITS, STATE_NAMES, STATE_UNITS,
                                      TIME)
+from passivewalk.study.arrowcols import column_array
 
 
 if TYPE_CHECKING:
@@ -190,7 +191,7 @@ def records_to_table(records: Sequence[Mapping[str, Any]], metadata: Mapping[str
         values = [_clean(rec.get(field.name), col) for rec in records]
         if not col.nullable and any(v is None for v in values):
             raise ValueError(f"column {field.name!r} must not be null")
-        arrays.append(pa.array(values, type=field.type))
+        arrays.append(column_array(values, field.type))
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
