@@ -155,7 +155,8 @@ def test_changed_seed_matches_solve_gait():
 
 
 @pytest.mark.parametrize("count, jobs, want", [
-    ((3, 3), None, 3), ((41, 41), None, 4), ((101, 101), None, 6), ((101, 101), 101, 101),
+    ((3, 3), None, 3), ((41, 41), None, 4), ((101, 101), None, 4), ((151, 151), None, 5),
+    ((101, 101), 101, 101),
     ((7, 5), 2, 2), ((3, 1), 8, 3), ((1, 50), None, 1)])
 def test_column_jobs_deal_every_column_once(count, jobs, want):
     cfg = _cfg(studies__tiny__grid__0__count=count[0], studies__tiny__grid__1__count=count[1])
