@@ -17,7 +17,10 @@ from that one run:
 * ``process_cpu_s`` -- user + system CPU of Snakemake and every job process;
 * ``ratio`` = wall_s / (gait_cpu_s / cores): 1 would be a perfect fan-out with
   no start-up cost; ``process_ratio`` the same with process_cpu_s;
-* ``gaits_per_s`` -- grid points per second of wall time, and per core.
+* ``gaits_per_s`` -- grid points per second of wall time, and per core;
+* ``timeline`` -- each job's first and last log line, in seconds from the
+  start of the timed run (where the wall time goes: Snakemake's own start
+  before the first job, the serial spine and aggregate, the waves of column jobs).
 
 Prints a table and, with ``--json``, a JSON object.  The machine is shared and
 noisy: compare ratios, and repeat.
@@ -33,6 +36,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from datetime import datetime
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -67,7 +71,7 @@ def run(count: int, cores: int, column_jobs: int | None, workdir: Path) -> dict:
     if r.returncode:
         raise SystemExit(f"warm-up failed:\n{r.stderr[-3000:]}")
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
+    t0, epoch0 = time.perf_counter(), time.time()
     r = _snakemake(workdir, cores)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -88,7 +92,19 @@ def run(count: int, cores: int, column_jobs: int | None, workdir: Path) -> dict:
             "process_ratio": round(wall / (cpu / cores), 3),
             "gaits_per_s": round(n / wall, 1), "gaits_per_s_per_core": round(n / wall / cores, 1),
             "ms_per_gait_cpu": round(1e3 * gait_cpu / n, 3),
-            "load_average": [round(x, 2) for x in os.getloadavg()]}
+            "load_average": [round(x, 2) for x in os.getloadavg()],
+            "timeline": _timeline(workdir / "logs", epoch0)}
+
+
+def _timeline(logs: Path, epoch0: float) -> dict[str, list[float]]:
+    """{job log name: [first, last log line]} in seconds after ``epoch0``, by start."""
+    out = {}
+    for f in sorted(logs.rglob("*.log")):
+        stamps = [datetime.strptime(line[:23], "%Y-%m-%d %H:%M:%S,%f").timestamp()
+                  for line in f.read_text().splitlines() if line[:2] == "20"]
+        if stamps:
+            out[f.stem] = [round(stamps[0] - epoch0, 2), round(stamps[-1] - epoch0, 2)]
+    return dict(sorted(out.items(), key=lambda kv: kv[1]))
 
 
 def main(argv: list[str] | None = None) -> None:
