@@ -104,3 +104,27 @@ def test_interior_extrema_are_located_not_sampled(stances):
     fine = np.linspace(max(tN - 1e-3, ds.t[0]), min(tN + 1e-3, ds.t[-1]), 2001)
     N = np.array([ds.contact(t)[0] for t in fine])
     assert vN <= N.min() + 1e-15 and N.min() - vN < 1e-10
+
+
+@pytest.mark.parametrize("foot", ["disc", "torus"])
+def test_state_range_is_located_on_the_dense_output(stances, foot):
+    """Each component's least and greatest value over the stance phase: never inside
+    the range of the step boundaries' values, and equal to a brute-force search of
+    the dense output (100 points per step, then a fine grid around the best one)."""
+    from passivewalk.solvers.metrics import state_range
+
+    ds = stances[foot]
+    lo, hi = state_range(ds)
+    assert np.all(lo <= ds.y.min(axis=0)) and np.all(hi >= ds.y.max(axis=0))
+    T = np.concatenate([np.linspace(ds.t[j], ds.t[j + 1], 100, endpoint=False)
+                        for j in range(len(ds.F))] + [ds.t[-1:]])
+    X = np.array([ds.state(t) for t in T])
+    interior = 0
+    for c in range(8):
+        for sign, got in ((1.0, lo[c]), (-1.0, hi[c])):
+            k = int(np.argmin(sign * X[:, c]))
+            fine = np.linspace(T[max(k - 1, 0)], T[min(k + 1, len(T) - 1)], 2001)
+            brute = min(sign * ds.state(t)[c] for t in fine)
+            assert sign * got <= brute + 1e-15 and brute - sign * got < 1e-12, (c, sign)
+            interior += ds.t[0] < T[k] < ds.t[-1]
+    assert interior >= 4          # most extrema of a gait lie inside the stance phase

@@ -28,6 +28,7 @@ from passivewalk.model.parameters import Parameters
 from passivewalk.solvers.stepmap import (STATUS_NAMES, Options, Walker, default_threads, iterate_batch,
                       thread_count)
 from passivewalk.solvers import integrator as _I
+from passivewalk.solvers.metrics import record_stance, state_range
 
 __all__ = ["OUTCOMES", "DEFAULT_CONV_REL", "SCAN_STEP", "MAX_SHIFT", "coord_index",
            "fixed_point_state", "progress_callback", "SectionPoint", "project_to_section",
@@ -331,15 +332,16 @@ def classify_states(X, params: Parameters, x_star, *, n_steps: int, conv_tol: fl
 
 def gait_scales(fixed_point, params: Parameters, options: Options | None = None) -> np.ndarray:
     """Per-coordinate perturbation scales (8,): half the range of each state component
-    over one stance phase of the gait (recorded from q*).  Angles and rates of the
+    over one stance phase of the gait from q* (extrema located on the dense output,
+    :func:`passivewalk.solvers.metrics.state_range`).  Angles and rates of the
     paper's gait: phi 0.099, psi 0.014, theta_st 0.147, theta_sw 0.294, dphi 0.17,
     dpsi 0.057, dtheta_st 0.47, dtheta_sw 0.50."""
     xs = fixed_point_state(fixed_point)
-    r = Walker(params, options).step(xs, ground_tol=np.inf, record=4000)
+    r, ds = record_stance(Walker(params, options), xs)
     if not r.success:
         raise ValueError(f"gait_scales: the step from the fixed point failed: {r.reason}")
-    X = r.details["x"]
-    s = 0.5 * (X.max(axis=0) - X.min(axis=0))
+    lo, hi = state_range(ds)        # located on the dense output, not read off the steps
+    s = 0.5 * (hi - lo)
     return np.where(s > 0, s, 1.0)
 
 

@@ -70,8 +70,15 @@ class FixedPointResult:
 
     @property
     def stable(self) -> bool:
+        """Converged, max|lambda| < 1, the swing foot clears the ground (min_clearance,
+        located) and the stance foot stays loaded: the located least normal force
+        (``metrics``) when the metrics were computed, else the sampled one (the
+        integrator's steps; it can miss the true minimum by ~1e-4)."""
+        n = self.min_normal_force
+        if self.metrics is not None:
+            n = self.metrics.min_normal_force
         return (self.success and self.max_abs_eigenvalue < 1.0 and self.min_clearance > 0
-                and self.min_normal_force > 0)
+                and n > 0)
 
 
 def sorted_eigenvalues(J: np.ndarray) -> np.ndarray:

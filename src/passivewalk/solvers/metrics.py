@@ -31,7 +31,7 @@ from passivewalk.model.contact import contact_ratio, friction_ratio, heelstrike_
 from passivewalk.model.dynamics import N_STATE, jit
 from passivewalk.solvers import integrator as I
 
-__all__ = ["GaitMetrics", "gait_metrics", "DenseStance", "XATOL"]
+__all__ = ["GaitMetrics", "gait_metrics", "DenseStance", "state_range", "XATOL"]
 
 #: Absolute part of the Brent refinement's time tolerance (non-dimensional time;
 #: the relative part is sqrt(2.2e-16) |t|, as in scipy's bounded minimiser).
@@ -269,6 +269,46 @@ def stance_metrics(ds: DenseStance, *, n_sample: int = 8,
     tN, vN = _locate(ds.t, ds.y, ds.F, p, T, Nv, 0, 1.0, xatol, N_BEST, MAXFUN)
     tR, vR = _locate(ds.t, ds.y, ds.F, p, T, Rv, 1, -1.0, xatol, N_BEST, MAXFUN)
     return float(tN), float(vN), float(tR), float(vR)
+
+
+def state_range(ds: DenseStance, *, n_sample: int = 8,
+                xatol: float = XATOL) -> tuple[np.ndarray, np.ndarray]:
+    """(least, greatest) value (8,) of each state component over the recorded stance
+    phase, located on the 7th-order dense output: sampled at ``n_sample`` points per
+    integrator step (and at both ends), then refined around the best sample by
+    scipy's bounded Brent to ``xatol`` in time (a maximum inside a step is found,
+    not read off the step boundaries)."""
+    from scipy.optimize import minimize_scalar   # here: only the basin probes need it
+
+    n_seg = len(ds.F)
+    if n_seg < 1:
+        raise ValueError("state_range: the stance phase recorded no integrator step")
+    m = n_seg * n_sample + 1
+    T, X = np.empty(m), np.empty((m, N_STATE))
+    out = np.empty(N_STATE)
+    for j in range(n_seg):
+        h = ds.t[j + 1] - ds.t[j]
+        for i in range(n_sample):
+            k = j * n_sample + i
+            T[k] = ds.t[j] + (i / n_sample) * h
+            I.dense_eval(ds.F[j], ds.y[j], i / n_sample, out, N_STATE)
+            X[k] = out
+    T[m - 1] = ds.t[n_seg]
+    I.dense_eval(ds.F[n_seg - 1], ds.y[n_seg - 1], 1.0, out, N_STATE)
+    X[m - 1] = out
+    # the recorded states too: the last is the polished heelstrike state, which the
+    # last step's interpolant meets only to the interpolation error
+    lo = np.minimum(X.min(axis=0), ds.y.min(axis=0))
+    hi = np.maximum(X.max(axis=0), ds.y.max(axis=0))
+    for c in range(N_STATE):
+        for sign, best in ((1.0, lo), (-1.0, hi)):      # minimise sign * x_c(t)
+            k = int(np.argmin(sign * X[:, c]))
+            a, b = T[max(k - 1, 0)], T[min(k + 1, m - 1)]
+            r = minimize_scalar(lambda t: sign * ds.state(t)[c], bounds=(a, b),
+                                method="bounded", options={"xatol": xatol})
+            if r.fun < sign * best[c]:
+                best[c] = sign * r.fun
+    return lo, hi
 
 
 def record_stance(walker, x, *, max_records: int | None = None):
