@@ -114,3 +114,24 @@ def test_job_closures(module, expected, absent):
     from passivewalk._fingerprint import closure
     c = closure(module)
     assert expected in c and absent not in c
+
+
+def test_light_imports():
+    """The workflow's Snakefile and the table-only jobs import neither numba nor
+    pandas (~0.5 s each at every Snakemake start and in every such job), and the
+    package's facade still gives every public name."""
+    import subprocess
+    import sys
+    code = ("import sys\n"
+            "import passivewalk, passivewalk.study.plan, passivewalk.jobs.registry\n"
+            "import passivewalk.jobs.aggregate, passivewalk.presentation.manifest\n"
+            "print(sorted(m for m in ('numba', 'pandas', 'scipy', 'matplotlib') if m in sys.modules))\n"
+            "names = [n for n in passivewalk.__all__ if getattr(passivewalk, n) is None]\n"
+            "print(names, 'numba' in sys.modules, 'Walker' in dir(passivewalk))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    light, full = out.stdout.splitlines()
+    assert light == "[]"
+    assert full == "[] True True"          # the public names import the solvers on use
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        import passivewalk
+        passivewalk.nonexistent

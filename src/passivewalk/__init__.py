@@ -59,7 +59,9 @@ def __getattr__(name: str):
         return value
     try:
         return importlib.import_module(f"{__name__}.{name}")
-    except ModuleNotFoundError:
+    except ModuleNotFoundError as exc:
+        if exc.name != f"{__name__}.{name}":       # a missing dependency of a submodule
+            raise
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
 
 
