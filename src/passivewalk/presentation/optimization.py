@@ -98,10 +98,13 @@ def format_comparison(table: pd.DataFrame) -> str:
 def plot_optimum(params: Parameters, state, eigenvalues, stem, *, steps: int = 2,
                  reference: float | None = None, title: str | None = None,
                  animation: str | None = None, formats: Iterable[str] = DEFAULT_FORMATS,
-                 options=None) -> list:
+                 options=None, animation_steps: int | None = None,
+                 fps: int | None = None) -> list:
     """The optimum's Fig. 2 (``stem``_gait), its eigenvalues with the unit circle
     (``stem``_eigenvalues; ``reference``: e.g. the start's max|lambda| as a dotted
-    circle) and, with ``animation`` (a .gif path), its animation.  Paths written."""
+    circle) and, with ``animation`` (a .gif path), its animation: ``animation_steps``
+    steps at ``fps`` frames per second (None: the config schema's defaults for a
+    gait's animation, ``gaits: <study>: animation:``).  Paths written."""
     from passivewalk.analyses.trajectory import simulate_gait
     from passivewalk.presentation.figures import plot_eigenvalues, plot_gait
     traj = simulate_gait(params, np.asarray(state, dtype=float), steps, options=options)
@@ -110,6 +113,9 @@ def plot_optimum(params: Parameters, state, eigenvalues, stem, *, steps: int = 2
                                 reference=reference, formats=formats)
     if animation:
         from passivewalk.presentation.animation import animate_walker
-        written.append(animate_walker(params, np.asarray(state, dtype=float), 6, animation,
-                                      15, options=options, title=title))
+        from passivewalk.study.schema import default
+        n = default("gait", "animation", "steps") if animation_steps is None else animation_steps
+        f = default("gait", "animation", "fps") if fps is None else fps
+        written.append(animate_walker(params, np.asarray(state, dtype=float), int(n), animation,
+                                      int(f), options=options, title=title))
     return written
