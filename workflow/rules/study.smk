@@ -1,5 +1,5 @@
-# The fan-out: spine (which solves the seed too), beside the warm cache -> column
-# jobs (each several grid columns: Study.job_columns) -> aggregate.
+# The fan-out: warm cache -> spine (which solves the seed gait too) -> column jobs
+# (each several grid columns: Study.job_columns) -> aggregate.
 # Every rule runs its job (passivewalk.jobs.registry) through JOB_SCRIPT; `code`
 # is the fingerprint of the code the job imports (a change reruns the rule).
 # priority 10: the grid chain is the longest path of a study, so it starts
@@ -40,9 +40,8 @@ rule seed:
 
 
 rule spine:
-    # Neither the warm cache nor the seed: the spine job solves the seed gait itself,
-    # and the three run side by side (on a cold cache the spine compiles what it
-    # needs, sharing numba's cache with warm_cache).
+    input:
+        warm=P.WARM,    # not the seed: the spine job solves the seed gait itself
     output:
         P.SPINE,
     params:
@@ -51,7 +50,7 @@ rule spine:
     log:
         P.log("spine"),
     priority: 10
-    threads: 1
+    threads: 2    # its two branches (up, down) at once: nothing else of the study can run yet
     conda:
         "../envs/passivewalk.yaml"
     script:
