@@ -1,0 +1,215 @@
+"""A second process that compiles independent kernels while this one compiles the step map.
+
+numba compiles one kernel at a time, in one thread: on an empty cache the first
+step map compiles some thirty kernels in a row (~30 s on one core).  Many of them
+are independent of each other -- the big generated equations above all.  When
+the step kernel (``stepmap._step_kernel``) starts compiling, :func:`start`
+launches ``python -m passivewalk.solvers.precompile``: a child process that
+compiles the kernels in :data:`PLAN` into the same content-hashed cache
+directory, in about the order in which the parent will need them, so that when
+the parent reaches one, numba's dispatcher finds it in the cache and loads it
+instead of compiling it (the cache keeps each kernel's bitcode, so its callers
+link the loaded kernel as they would a freshly compiled one: same machine code,
+same results).
+
+Nothing depends on the child: if it fails, is slow or is stopped, the parent
+compiles what it does not find in the cache, as without it.
+
+- Only on a cold cache: the child starts when the step kernel must be compiled
+  (numba's ``numba:compile`` event fires on cache misses only) and some kernel
+  of the plan has no cache index yet; a warm start launches nothing.
+- Opt-out: ``PASSIVEWALK_PARALLEL_COMPILE=0``.
+- Lifetime: the child exits when its plan is done, when its parent has gone, or
+  after :data:`TIMEOUT_S`; the parent stops it (SIGTERM, then SIGKILL) and reaps
+  it at exit, so it never outlives the parent.
+- Cache writes: numba writes each index and data file to a temporary file and
+  renames it (``os.replace``).  Two processes saving the *same* kernel and
+  signature write equivalent files; so the plan lists only kernels that the
+  package compiles with one signature (``test_precompile`` checks the plan's
+  signatures against those the step map and the gait metrics use).
+
+Measured with ``benchmarks/cold_start.py`` (see its docstring and the README).
+"""
+
+from __future__ import annotations
+
+import atexit
+import importlib
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+#: Environment variable: "0" (or "false", "no", "off") disables the child.
+ENV_OPT_OUT = "PASSIVEWALK_PARALLEL_COMPILE"
+#: Set in the child's environment (the child starts no child).
+_ENV_CHILD = "PASSIVEWALK_PRECOMPILE_CHILD"
+#: The child exits after this many seconds at the latest.
+TIMEOUT_S = 120
+
+_F1, _F2, _F3, _I1 = "f8[1]", "f8[2]", "f8[3]", "i8[1]"
+
+#: (module, kernel, argument types) in the order the child compiles them: first
+#: what the parent needs soonest among the big independent kernels, then the rest of
+#: the step map and the gait metrics (``GaitMetrics``).  Types: "f8[n]" a C-contiguous
+#: float64 array of n dimensions, "i8[1]" one of int64, "f8" / "i8" scalars.
+PLAN: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("passivewalk.model.dynamics", "contact_force", (_F1,) * 5),
+    ("passivewalk.model.dynamics", "eom_derivatives", (_F1, _F1, _F1, _F2, _F1, _F3, _F2, _F2)),
+    ("passivewalk.model.dynamics", "lu_factor", (_F2, _I1)),
+    ("passivewalk.model.dynamics", "lu_solve", (_F2, _I1, _F1)),
+    ("passivewalk.model.dynamics", "impact_pre_derivatives", (_F1, _F1, _F2, _F3)),
+    ("passivewalk.model.dynamics", "impact_post_derivatives", (_F1, _F1, _F2, _F3)),
+    ("passivewalk.model.dynamics", "velocities", (_F1, _F1, _F1, _F2)),
+    ("passivewalk.model.dynamics", "foot_height_gradient", (_F1, _F1, _F1)),
+    ("passivewalk.model.contact", "heelstrike_impulse", (_F1,) * 4),
+    ("passivewalk.model.contact", "contact_ratio", (_F1, _F1)),
+    ("passivewalk.solvers.metrics", "_sample",
+     (_F1, _F2, _F3, "i8", "i8", _F1, _F1, _F1, _F1)),
+    ("passivewalk.solvers.metrics", "_locate",
+     (_F1, _F2, _F3, _F1, _F1, _F1, "i8", "f8", "f8", "i8", "i8")),
+)
+
+_child: subprocess.Popen | None = None
+_started = False
+
+
+def enabled() -> bool:
+    """Whether a cold step-map compile may start the child (not in the child itself)."""
+    if os.environ.get(_ENV_CHILD):
+        return False
+    return os.environ.get(ENV_OPT_OUT, "1").strip().lower() not in ("0", "false", "no", "off")
+
+
+def _numba_type(spec: str):
+    from numba import types
+    base = {"f8": types.float64, "i8": types.int64}[spec[:2]]
+    if spec[2:]:
+        return types.Array(base, int(spec[3:-1]), "C")
+    return base
+
+
+def signature(args: tuple[str, ...]) -> tuple:
+    """numba argument types of a :data:`PLAN` entry."""
+    return tuple(_numba_type(a) for a in args)
+
+
+def dispatcher(module: str, name: str):
+    return getattr(importlib.import_module(module), name)
+
+
+def missing() -> list[str]:
+    """Names ("module:kernel") of the plan's kernels without a cache index yet."""
+    out = []
+    for module, name, _args in PLAN:
+        try:
+            present = os.path.exists(dispatcher(module, name)._cache._cache_file._index_path)
+        except Exception:          # numba internals moved: treat as missing
+            present = False
+        if not present:
+            out.append(f"{module}:{name}")
+    return out
+
+
+def child_command(names: list[str]) -> list[str]:
+    """The child's command line: parent pid, cache directory, then the kernels."""
+    from passivewalk._cache import cache_dir
+    return [sys.executable, "-m", "passivewalk.solvers.precompile", str(os.getpid()),
+            str(cache_dir()), *names]
+
+
+def start() -> subprocess.Popen | None:
+    """Launch the child (once per process) for the plan's missing kernels; returns it,
+    or None when disabled, already started, nothing is missing or the launch failed."""
+    global _child, _started
+    if _started or not enabled():
+        return None
+    _started = True
+    names = missing()
+    if not names:
+        return None
+    env = dict(os.environ)
+    env[_ENV_CHILD] = "1"
+    src = str(Path(__file__).resolve().parents[2])          # the package's own sources
+    env["PYTHONPATH"] = os.pathsep.join([src] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    try:
+        _child = subprocess.Popen(child_command(names), env=env, stdin=subprocess.DEVNULL,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                  close_fds=True)
+    except OSError:
+        _child = None
+        return None
+    atexit.register(stop)
+    return _child
+
+
+def reap() -> int | None:
+    """Collect the child if it has exited; its return code (None while it runs)."""
+    return None if _child is None else _child.poll()
+
+
+def stop(timeout: float = 2.0) -> None:
+    """Stop the child if it still runs (SIGTERM, then SIGKILL) and reap it."""
+    global _child
+    proc, _child = _child, None
+    if proc is None or proc.poll() is not None:
+        return
+    try:
+        proc.terminate()
+        proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    except OSError:
+        pass
+
+
+def install(step_kernel) -> None:
+    """Start the child when ``step_kernel`` starts compiling (a cache miss), and reap
+    it when that compile ends.  Costs nothing on a warm cache (no compile event)."""
+    from numba.core import event
+
+    class _Listener(event.Listener):
+        def on_start(self, ev):
+            if ev.data["dispatcher"] is step_kernel:
+                start()
+
+        def on_end(self, ev):
+            if ev.data["dispatcher"] is step_kernel:
+                reap()
+
+    if enabled():
+        event.register("numba:compile", _Listener())
+
+
+def _exit_on_signal(signum, frame):
+    raise SystemExit(128 + signum)     # unwinds: numba removes its temporary cache file
+
+
+def main(argv: list[str]) -> int:
+    """Child: compile the named plan kernels in plan order; stop early when the parent
+    (argv[0], a pid) has gone or the cache directory (argv[1]) is not this package's."""
+    parent, cache, names = int(argv[0]), argv[1], set(argv[2:])
+    signal.signal(signal.SIGTERM, _exit_on_signal)
+    signal.signal(signal.SIGALRM, _exit_on_signal)
+    signal.alarm(TIMEOUT_S)
+    from passivewalk._cache import configure
+    if str(configure()) != cache:
+        return 2
+    done = 0
+    for module, name, args in PLAN:
+        if f"{module}:{name}" not in names:
+            continue
+        if os.getppid() != parent:
+            break
+        try:
+            dispatcher(module, name).compile(signature(args))
+            done += 1
+        except Exception:         # the parent compiles whatever is missing
+            continue
+    return 0 if done == len(names) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
