@@ -15,9 +15,10 @@ Main entry points::
 
 __version__ = "0.1.0"
 
-from passivewalk import _cache
+from passivewalk import _cache, _numba_speedups
 
 NUMBA_CACHE = _cache.configure()     # before any compiled kernel is defined
+_numba_speedups.apply()              # faster typing, same code (before any compile)
 
 
 from passivewalk.solvers.continuation import ContinuationResult, continue_gait
