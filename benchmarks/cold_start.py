@@ -12,6 +12,16 @@ are the better measure on a shared machine (compilation is single-threaded).
 ``numba:compile`` events: CPU seconds per compiled signature, its own
 ("self", without the kernels it compiles on the way) and inclusive, the
 largest first.  Prints JSON at the end.
+
+Since the parallel cold start (``passivewalk.solvers.precompile``): on a cold
+cache the command starts a helper process that compiles independent kernels
+into the same cache meanwhile.  The CPU seconds include the helper's (it is
+the command's child, reaped before it exits); the profile lists only the
+kernels the command itself compiled (those the helper compiled are loaded).
+Compare with ``PASSIVEWALK_PARALLEL_COMPILE=0`` (one process, as before).
+The profiler imports passivewalk before numba, so it compiles at the same
+``NUMBA_OPT`` as the command (earlier versions of this script profiled at
+numba's default level 3).
 """
 
 from __future__ import annotations

@@ -72,6 +72,7 @@ PLAN: tuple[tuple[str, str, tuple[str, ...]], ...] = (
 )
 
 _child: subprocess.Popen | None = None
+_owner = 0            # pid of the process that started the child
 _started = False
 
 
@@ -122,7 +123,7 @@ def child_command(names: list[str]) -> list[str]:
 def start() -> subprocess.Popen | None:
     """Launch the child (once per process) for the plan's missing kernels; returns it,
     or None when disabled, already started, nothing is missing or the launch failed."""
-    global _child, _started
+    global _child, _owner, _started
     if _started or not enabled():
         return None
     _started = True
@@ -140,18 +141,21 @@ def start() -> subprocess.Popen | None:
     except OSError:
         _child = None
         return None
+    _owner = os.getpid()
     atexit.register(stop)
     return _child
 
 
 def reap() -> int | None:
     """Collect the child if it has exited; its return code (None while it runs)."""
-    return None if _child is None else _child.poll()
+    return None if _child is None or os.getpid() != _owner else _child.poll()
 
 
 def stop(timeout: float = 2.0) -> None:
     """Stop the child if it still runs (SIGTERM, then SIGKILL) and reap it."""
     global _child
+    if os.getpid() != _owner:           # a forked copy of the parent: not its child
+        return
     proc, _child = _child, None
     if proc is None or proc.poll() is not None:
         return
