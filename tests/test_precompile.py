@@ -35,12 +35,9 @@ def fresh(monkeypatch):
 
 @pytest.fixture(scope="module")
 def used():
-    """Compile (or load) what a fixed point with metrics uses."""
-    pre = get_preset("coleman2001")
-    w = Walker(pre.params)
-    x = np.array(pre.state)
-    assert w.step_jacobian(x).status == "ok"
-    w.gait_metrics(x)
+    """Compile (or load) what the studies use (the warm-up job's kernels)."""
+    from passivewalk.study.fanout import warm_cache
+    assert warm_cache()["check"]["fixed_point"] == "ok"
     return True
 
 
@@ -49,12 +46,22 @@ def test_plan_signatures_are_the_ones_the_step_map_uses(used):
     parent or a child) holds the plan's signature and no other: a plan signature that
     differed from the parent's would show as a second entry, and so would a second
     signature compiled elsewhere (the plan must list one-signature kernels only)."""
-    for module, name, args in P.PLAN:
+    for module, name, args in P.PLAN + P.AFTER_STEP:
         index = P.dispatcher(module, name)._cache._cache_file._load_index()
         assert [key[0] for key in index] == [P.signature(args)], name
 
 
-def test_warm_cache_launches_nothing(used, fresh):
+def test_request_only_known_kernels(fresh, monkeypatch):
+    monkeypatch.setattr(P, "_requested", [])
+    P.request("passivewalk.solvers.stepmap:iterate_batch")
+    P.request("passivewalk.solvers.stepmap:iterate_batch")
+    assert P._requested == ["passivewalk.solvers.stepmap:iterate_batch"]
+    with pytest.raises(ValueError):
+        P.request("passivewalk.solvers.stepmap:_step_kernel")
+
+
+def test_warm_cache_launches_nothing(used, fresh, monkeypatch):
+    monkeypatch.setattr(P, "_requested", [f"{m}:{n}" for m, n, _a in P.AFTER_STEP])
     assert P.missing() == []
     assert P.start() is None
     assert P._child is None
@@ -122,3 +129,18 @@ def test_child_stops_without_its_parent_or_with_another_cache(tmp_path, monkeypa
     assert _child(tmp_path, 1, cache, name).returncode == 1           # parent gone
     assert _child(tmp_path, os.getpid(), cache + "x", name).returncode == 2
     assert not list(Path(tmp_path).rglob("*.nbi"))                  # compiled nothing
+
+
+def test_wait_for_returns_when_saved_or_when_the_child_ends(fresh, monkeypatch):
+    name = "passivewalk.solvers.stepmap:iterate_batch"
+    monkeypatch.setattr(P, "_requested", [name])
+    assert P.wait_for(name) is False                      # no child: at once
+    monkeypatch.setattr(P, "missing", lambda: [name])
+    monkeypatch.setattr(P, "child_command", lambda names: [sys.executable, "-c", "pass"])
+    proc = P.start()
+    monkeypatch.setattr(P, "_saved", lambda module, kernel: False)
+    assert P.wait_for(name, timeout=30) is False          # the child ended without it
+    assert proc.poll() is not None
+    monkeypatch.setattr(P, "_saved", lambda module, kernel: True)
+    assert P.wait_for(name) is True
+    assert P.wait_for("passivewalk.model.dynamics:eom") is False     # not requested

@@ -34,11 +34,13 @@ Measured with ``benchmarks/cold_start.py`` (see its docstring and the README).
 from __future__ import annotations
 
 import atexit
+import glob
 import importlib
 import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 #: Environment variable: "0" (or "false", "no", "off") disables the child.
@@ -71,6 +73,15 @@ PLAN: tuple[tuple[str, str, tuple[str, ...]], ...] = (
      (_F1, _F2, _F3, _F1, _F1, _F1, "i8", "f8", "f8", "i8", "i8")),
 )
 
+#: Kernels that link the step kernel: the child compiles one only when the parent asked
+#: for it (:func:`request`) and only after the step kernel is in the cache (it waits).
+#: The warm-up job asks for ``iterate_batch`` (the parent compiles ``step_batch`` meanwhile).
+AFTER_STEP: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("passivewalk.solvers.stepmap", "iterate_batch",
+     (_F2, _F1, "i8", _F1, "f8", "f8", "f8", "f8", "i8", "f8", "f8", _I1, _I1, _F1, _F2, "b1")),
+)
+
+_requested: list[str] = []
 _child: subprocess.Popen | None = None
 _owner = 0            # pid of the process that started the child
 _started = False
@@ -85,7 +96,7 @@ def enabled() -> bool:
 
 def _numba_type(spec: str):
     from numba import types
-    base = {"f8": types.float64, "i8": types.int64}[spec[:2]]
+    base = {"f8": types.float64, "i8": types.int64, "b1": types.boolean}[spec[:2]]
     if spec[2:]:
         return types.Array(base, int(spec[3:-1]), "C")
     return base
@@ -100,12 +111,52 @@ def dispatcher(module: str, name: str):
     return getattr(importlib.import_module(module), name)
 
 
+def request(*names: str) -> None:
+    """Ask the child (if one starts later in this process) to compile these kernels of
+    :data:`AFTER_STEP` ("module:kernel") too."""
+    known = {f"{m}:{n}" for m, n, _a in AFTER_STEP}
+    for n in names:
+        if n not in known:
+            raise ValueError(f"not in precompile.AFTER_STEP: {n}")
+        if n not in _requested:
+            _requested.append(n)
+
+
+def _index_path(module: str, name: str) -> str:
+    return dispatcher(module, name)._cache._cache_file._index_path
+
+
+def _saved(module: str, name: str) -> bool:
+    """Whether the kernel's cache holds an entry: numba writes the index before the data
+    file (each by a rename), so both must be there."""
+    index = _index_path(module, name)
+    return os.path.exists(index) and bool(glob.glob(glob.escape(index[:-len(".nbi")]) + ".*.nbc"))
+
+
+def wait_for(name: str, timeout: float = 60.0) -> bool:
+    """Block until the child has saved the requested kernel ``name`` ("module:kernel"),
+    has exited, or ``timeout`` s have passed; True if saved.  Returns at once when no
+    child of this process was asked for it.  For a caller about to call a kernel that
+    the child is compiling: loading it is cheaper than compiling it once more."""
+    if _child is None or os.getpid() != _owner or name not in _requested:
+        return False
+    module, kernel = name.split(":")
+    deadline = time.monotonic() + timeout
+    while not _saved(module, kernel):
+        if _child.poll() is not None or time.monotonic() > deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
 def missing() -> list[str]:
-    """Names ("module:kernel") of the plan's kernels without a cache index yet."""
+    """Names ("module:kernel") of the plan's kernels (and of the requested
+    :data:`AFTER_STEP` ones) without a cache index yet."""
     out = []
-    for module, name, _args in PLAN:
+    after = [e for e in AFTER_STEP if f"{e[0]}:{e[1]}" in _requested]
+    for module, name, _args in PLAN + tuple(after):
         try:
-            present = os.path.exists(dispatcher(module, name)._cache._cache_file._index_path)
+            present = os.path.exists(_index_path(module, name))
         except Exception:          # numba internals moved: treat as missing
             present = False
         if not present:
@@ -202,9 +253,14 @@ def main(argv: list[str]) -> int:
     if str(configure()) != cache:
         return 2
     done = 0
-    for module, name, args in PLAN:
+    for module, name, args in PLAN + AFTER_STEP:
         if f"{module}:{name}" not in names:
             continue
+        if (module, name, args) in AFTER_STEP:
+            # wait for the parent's step kernel: compiling it here would only repeat it
+            while not _saved("passivewalk.solvers.stepmap", "_step_kernel") \
+                    and os.getppid() == parent:
+                time.sleep(0.2)
         if os.getppid() != parent:
             break
         try:

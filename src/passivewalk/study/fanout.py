@@ -38,6 +38,7 @@ from passivewalk import progress
 from passivewalk.analyses.gait import solve_gait
 from passivewalk.model.parameters import ParameterError, Parameters, ParameterWarning, get_preset
 from passivewalk.solvers.continuation import continue_gait
+from passivewalk.solvers import precompile
 from passivewalk.solvers.fixedpoint import find_fixed_point, with_metrics
 from passivewalk.solvers.stepmap import Options, Walker, iterate_batch
 from passivewalk.study.config import Study, Target
@@ -255,6 +256,8 @@ def warm_cache() -> dict[str, Any]:
     step map, exact Jacobian, batch step map, a fixed point with its located contact
     loads, and a continuation."""
     t0 = time.perf_counter()
+    # on a cold cache the compile helper also compiles the basin kernel
+    precompile.request("passivewalk.solvers.stepmap:iterate_batch")
     pre = get_preset("coleman2001")
     w = Walker(pre.params, Options())
     x = np.asarray(pre.state, float)
@@ -271,6 +274,7 @@ def warm_cache() -> dict[str, Any]:
     st, ns = np.empty(2, dtype=np.int64), np.empty(2, dtype=np.int64)
     fd, xf = np.empty(2), np.empty((2, 8))
     o = Options()
+    precompile.wait_for("passivewalk.solvers.stepmap:iterate_batch")   # cold cache only
     iterate_batch(X, pre.params.as_array(), 2, np.ascontiguousarray(fp.state), 1e-8, o.rtol,
                   o.atol, o.t_max, o.max_steps, o.hip_min, o.ground_tol, st, ns, fd, xf, False)
     extra = {"basin": "ok" if int(st[0]) == 0 else f"status {int(st[0])}"}
