@@ -18,6 +18,10 @@ compiles what it does not find in the cache, as without it.
 - Only on a cold cache: the child starts when the step kernel must be compiled
   (numba's ``numba:compile`` event fires on cache misses only) and some kernel
   of the plan has no cache index yet; a warm start launches nothing.
+- Kernels that link the step kernel (:data:`AFTER_STEP`: the basin batch) only on
+  request (:func:`request`, by the warm-up job): the child compiles them once the
+  parent has saved the step kernel, and the parent :func:`wait_for` s the result
+  before it calls the kernel instead of compiling it a second time.
 - Opt-out: ``PASSIVEWALK_PARALLEL_COMPILE=0``.
 - Lifetime: the child exits when its plan is done, when its parent has gone, or
   after :data:`TIMEOUT_S`; the parent stops it (SIGTERM, then SIGKILL) and reaps
