@@ -169,10 +169,11 @@ def missing() -> list[str]:
 
 
 def child_command(names: list[str]) -> list[str]:
-    """The child's command line: parent pid, cache directory, then the kernels."""
-    from passivewalk._cache import cache_dir
+    """The child's command line: parent pid, the cache directory numba uses here, then
+    the kernels."""
+    import numba
     return [sys.executable, "-m", "passivewalk.solvers.precompile", str(os.getpid()),
-            str(cache_dir()), *names]
+            str(numba.config.CACHE_DIR), *names]
 
 
 def start() -> subprocess.Popen | None:
