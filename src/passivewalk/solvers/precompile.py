@@ -23,14 +23,16 @@ compiles what it does not find in the cache, as without it.
   parent has saved the step kernel, and the parent :func:`wait_for` s the result
   before it calls the kernel instead of compiling it a second time.
 - Opt-out: ``PASSIVEWALK_PARALLEL_COMPILE=0``.
-- Lifetime: the child exits when its plan is done, when its parent has gone, or
-  after :data:`TIMEOUT_S`; the parent stops it (SIGTERM, then SIGKILL) and reaps
-  it at exit, so it never outlives the parent.
+- Lifetime: the child exits when its plan is done, when its parent has gone
+  (checked before each kernel), or after :data:`TIMEOUT_S`; a parent that exits
+  normally stops it (SIGTERM, then SIGKILL after 2 s) and reaps it.
 - Cache writes: numba writes each index and data file to a temporary file and
   renames it (``os.replace``).  Two processes saving the *same* kernel and
-  signature write equivalent files; so the plan lists only kernels that the
-  package compiles with one signature (``test_precompile`` checks the plan's
-  signatures against those the step map and the gait metrics use).
+  signature write equivalent files.  Two saving *different* signatures of one
+  kernel at the same moment could leave index and data mismatched (numba numbers
+  a data file from the index it has read), so the plan lists only kernels that
+  the package compiles with one signature (``tests/test_precompile.py`` checks
+  that each plan kernel's cache index holds the plan's signature and no other).
 
 Measured with ``benchmarks/cold_start.py`` (see its docstring and the README).
 """
