@@ -36,16 +36,22 @@ DEFAULT_OPT = 1
 _CONSTANT_MODULES = ("_generated.py", "_dop853.py")
 
 
-def _numba_version_and_opt() -> tuple[str, str]:
-    """numba's version and optimisation level, without importing numba if it is not
-    imported yet (its import is ~0.5 s, which a job that only reads tables, or the
-    workflow's Snakefile, need not pay)."""
+def numba_version() -> str:
+    """numba's version, without importing numba if it is not imported yet (its import
+    is ~0.5 s, which a job that only reads tables, or the workflow's Snakefile, need
+    not pay)."""
     if "numba" in sys.modules:
-        numba = sys.modules["numba"]
-        return numba.__version__, str(int(numba.config.OPT))
+        return sys.modules["numba"].__version__
     from importlib.metadata import version
+    return version("numba")
+
+
+def _numba_version_and_opt() -> tuple[str, str]:
+    """numba's version and optimisation level (numba not imported for them)."""
+    if "numba" in sys.modules:
+        return numba_version(), str(int(sys.modules["numba"].config.OPT))
     opt = os.environ.get("NUMBA_OPT", "3")     # numba's own default
-    return version("numba"), str(int(opt)) if opt.strip().isdigit() else opt.strip()
+    return numba_version(), str(int(opt)) if opt.strip().isdigit() else opt.strip()
 
 
 def source_hash() -> str:

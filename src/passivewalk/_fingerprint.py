@@ -24,6 +24,8 @@ import hashlib
 from pathlib import Path
 from typing import Iterator
 
+from passivewalk._cache import numba_version
+
 
 __all__ = ["PACKAGE_ROOT", "module_path", "imports_of", "closure", "fingerprint"]
 
@@ -123,21 +125,12 @@ def closure(*names: str, root: Path = PACKAGE_ROOT) -> tuple[str, ...]:
 def _fingerprint(names: tuple[str, ...], root: Path) -> str:
     # numba's version is part of every fingerprint (the kernels are numba's
     # output); read from its metadata, as importing numba costs ~0.5 s
-    h = hashlib.sha256(f"numba {_numba_version()}\0".encode())
+    h = hashlib.sha256(f"numba {numba_version()}\0".encode())
     for n in closure(*names, root=root):
         p = module_path(n, root)
         h.update(n.encode() + b"\0" + p.read_bytes() + b"\0")
     version = _version(root)
     return f"{version}+{h.hexdigest()[:16]}"
-
-
-@functools.lru_cache(maxsize=None)
-def _numba_version() -> str:
-    import sys
-    if "numba" in sys.modules:
-        return sys.modules["numba"].__version__
-    from importlib.metadata import version
-    return version("numba")
 
 
 def _version(root: Path) -> str:

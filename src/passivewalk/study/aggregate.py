@@ -2,8 +2,9 @@
 
 Arrow-level (no row dicts, no compiled code, no pandas: see
 :mod:`passivewalk.study.arrowcols`): the aggregate job of a 10,000-point study
-then costs a fraction of a second, and the values are copied, not converted.  The rows are those :func:`passivewalk.study.fanout.
-solve_columns` produced; this module only orders, checks and labels them.
+then costs a fraction of a second, and the values are copied, not converted.
+The rows are those :func:`passivewalk.study.fanout.solve_columns` produced; this
+module only orders, checks and labels them.
 """
 
 from __future__ import annotations
@@ -34,8 +35,7 @@ def aggregate_table(study: Study, parts: Sequence[pa.Table],
     tables = [t.replace_schema_metadata(None).select(part_schema.names).cast(part_schema)
               for t in parts]
     joined = pa.concat_tables(tables) if tables else part_schema.empty_table()
-    col = int_values(joined["col"]).astype(np.int64)
-    row = int_values(joined["row"]).astype(np.int64)
+    col, row = int_values(joined["col"]), int_values(joined["row"])
     order = np.lexsort((row, col))
     n_cols, n_rows = study.n_cols, study.n_rows
     want_col = np.repeat(np.arange(n_cols), n_rows)
