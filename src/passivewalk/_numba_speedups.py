@@ -1,4 +1,4 @@
-"""Two shortcuts in numba's type inference that change no types and no machine code.
+"""Three shortcuts in numba that change no types and no machine code.
 
 Measured on the cold start (``benchmarks/cold_start.py``, numba 0.68): typing the
 generated equations spends a sixth of the compile time in two places that end in
@@ -17,7 +17,19 @@ a result numba then discards.
    shortcut leaves the messages plain (``NUMBA_COLOR_SCHEME`` is "no_color" anyway:
    only a bold code and a reset are lost).
 
-Both patch numba internals, so :func:`apply` checks that they are where expected
+3. The first kernel a process loads or compiles makes numba import its NumPy
+   implementations, and ``numba.np.arraymath`` asks at import whether a BLAS is
+   there (``_HAVE_BLAS``) by importing ``scipy.linalg``: ~0.15-0.2 s of a warm
+   start (measured: ``python -m cProfile -m passivewalk.cli.main fixed-point``),
+   most of it scipy's array-API shim touching every lazy NumPy submodule.  No
+   kernel here calls BLAS.  :func:`apply` imports ``arraymath`` with a probe that
+   finds scipy's ``cython_blas`` extension on disk instead; numba's own check
+   (import, LP64/ILP64 width) is put back before anything else runs, so a kernel
+   that does call BLAS or LAPACK still gets it (``numba.np.linalg`` imports scipy
+   then, as before).  Without the extension on disk the probe defers to numba's
+   check.
+
+All patch numba internals, so :func:`apply` checks that they are where expected
 and otherwise does nothing (numba then runs unchanged); ``PASSIVEWALK_NUMBA_SPEEDUPS=0``
 switches them off.  Same results bit for bit: the paper's gait's step map, exact
 Jacobian, fixed point and gait metrics compiled in a fresh cache with and without
@@ -40,7 +52,7 @@ def enabled() -> bool:
 
 
 def apply() -> bool:
-    """Install both shortcuts (once); True if installed."""
+    """Install the shortcuts (once); True if installed."""
     global _applied, original_generic
     if _applied or not enabled():
         return _applied
@@ -63,9 +75,46 @@ def apply() -> bool:
         return msg
 
     original_generic = original
+    _probe_blas_on_disk()
     op.generic = generic
     for name in ("code", "errmsg", "filename", "indicate", "highlight", "reset"):
         if hasattr(scheme, name):
             setattr(scheme, name, plain)
     _applied = True
     return True
+
+
+def _cython_blas_on_disk() -> bool:
+    """True if scipy's ``linalg/cython_blas`` extension module exists (nothing imported)."""
+    import importlib.machinery
+    import importlib.util
+    from pathlib import Path
+    try:
+        spec = importlib.util.find_spec("scipy")      # a top-level find: scipy not imported
+    except (ImportError, ValueError):
+        return False
+    if spec is None or not spec.submodule_search_locations:
+        return False
+    return any((Path(d) / "linalg" / f"cython_blas{suffix}").is_file()
+               for d in spec.submodule_search_locations
+               for suffix in importlib.machinery.EXTENSION_SUFFIXES)
+
+
+def _probe_blas_on_disk() -> None:
+    """Import ``numba.np.arraymath`` with its BLAS check answered from the disk
+    (shortcut 3), then put numba's own ``ensure_blas`` back in both modules."""
+    import sys
+    if "numba.np.arraymath" in sys.modules or not _cython_blas_on_disk():
+        return
+    try:
+        from numba.np import linalg
+        original = linalg.ensure_blas
+    except Exception:          # numba's internals moved: leave numba as it is
+        return
+    linalg.ensure_blas = lambda: None     # arraymath's import-time check only
+    try:
+        from numba.np import arraymath
+    finally:
+        linalg.ensure_blas = original
+    if getattr(arraymath, "ensure_blas", original) is not original:
+        arraymath.ensure_blas = original
