@@ -11,6 +11,8 @@ basin jobs and what depends on them, and no grid job; after an edit of
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import re
 import shutil
@@ -117,3 +119,70 @@ def test_edit_of_the_branch_solver_reruns_branch_jobs_only(touched, tmp_path):
 def test_without_an_edit_nothing_reruns(touched):
     """The control: the touched outputs are up to date for the unedited code."""
     assert _planned_rules(_snakemake(touched, SRC, "-n").stdout) == set()
+
+
+# The parsed imports on disk (imports_of's cache across processes).
+
+@pytest.fixture()
+def disk(tmp_path, monkeypatch):
+    """An empty disk cache in tmp_path, and a small package whose imports are known."""
+    from passivewalk import _fingerprint as F
+    monkeypatch.setenv("PASSIVEWALK_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(F, "_disk", None)
+    monkeypatch.setattr(F, "_disk_dirty", False)
+    F._imports.cache_clear()
+    root = tmp_path / "passivewalk"
+    (root / "sub").mkdir(parents=True)
+    (root / "__init__.py").write_text("")
+    (root / "sub" / "__init__.py").write_text("")
+    (root / "sub" / "a.py").write_text("from passivewalk.sub import b\n\ndef f():\n"
+                                       "    import passivewalk.c\n")
+    (root / "sub" / "b.py").write_text("from . import a\n")
+    (root / "c.py").write_text("x = 1\n")
+    yield F, root
+    F._imports.cache_clear()
+
+
+def test_parsed_imports_on_disk_give_the_same_closures(disk):
+    F, root = disk
+    first = {m: F.closure(m, root=root) for m in ("passivewalk.sub.a", "passivewalk.sub.b")}
+    assert first["passivewalk.sub.a"] == ("passivewalk", "passivewalk.c", "passivewalk.sub",
+                                         "passivewalk.sub.a", "passivewalk.sub.b")
+    F.save_parsed()
+    path = F._disk_path()
+    # five modules, four distinct sources (the two empty __init__ share an entry)
+    assert len(json.loads(path.read_text())) == 4
+    # a new process: nothing in memory, the parses from the disk
+    F._disk = None
+    F._imports.cache_clear()
+    again = {m: F.closure(m, root=root) for m in first}
+    assert again == first and F._disk_dirty is False
+
+
+def test_the_disk_cache_is_read_and_keyed_by_content(disk):
+    F, root = disk
+    F.closure("passivewalk.sub.a", root=root)
+    F.save_parsed()
+    data = json.loads(F._disk_path().read_text())
+    # plant a different parse under a.py's own key: it is what the next process sees
+    key = hashlib.sha256((root / "sub" / "a.py").read_bytes() + b"\0lazy").hexdigest()
+    assert key in data
+    data[key] = [[0, "passivewalk", ["c"]]]
+    F._disk_path().write_text(json.dumps(data))
+    F._disk = None
+    F._imports.cache_clear()
+    assert F.imports_of("passivewalk.sub.a", root) == {"passivewalk.c"}
+    # an edit changes the key: parsed again, the planted entry is not used
+    (root / "sub" / "a.py").write_text("from passivewalk.sub import b\n")
+    F._imports.cache_clear()
+    assert F.imports_of("passivewalk.sub.a", root) == {"passivewalk.sub.b"}
+
+
+def test_a_corrupt_disk_cache_is_ignored(disk):
+    F, root = disk
+    F._disk_path().parent.mkdir(parents=True)
+    F._disk_path().write_text("{not json")
+    assert F.closure("passivewalk.sub.b", root=root) == (
+        "passivewalk", "passivewalk.c", "passivewalk.sub", "passivewalk.sub.a", "passivewalk.sub.b")
+    F.save_parsed()
+    assert isinstance(json.loads(F._disk_path().read_text()), dict)

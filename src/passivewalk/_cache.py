@@ -54,23 +54,33 @@ def _numba_version_and_opt() -> tuple[str, str]:
     return numba_version(), str(int(opt)) if opt.strip().isdigit() else opt.strip()
 
 
+def kernel_sources(package: Path | None = None) -> list[Path]:
+    """The modules the cache's name hashes, sorted: those of ``package`` (default this
+    package) that define or compile kernels (any source mentioning ``jit``) and
+    :data:`_CONSTANT_MODULES`."""
+    return [f for f in sorted(Path(package or _PKG).rglob("*.py"))
+            if f.name in _CONSTANT_MODULES or b"jit" in f.read_bytes()]
+
+
 def source_hash() -> str:
     numba_version, opt = _numba_version_and_opt()
     h = hashlib.sha256(numba_version.encode())
     h.update(f"opt={opt}".encode())
-    for f in sorted(_PKG.rglob("*.py")):
-        data = f.read_bytes()
-        if b"jit" in data or f.name in _CONSTANT_MODULES:
-            h.update(f.relative_to(_PKG).as_posix().encode())
-            h.update(data)
+    for f in kernel_sources():
+        h.update(f.relative_to(_PKG).as_posix().encode())
+        h.update(f.read_bytes())
     return h.hexdigest()[:16]
 
 
+def base_dir() -> Path:
+    """The directory that holds the ``numba-<hash>`` caches (see the module's docstring)."""
+    return Path(os.environ.get("PASSIVEWALK_CACHE_DIR") or os.environ.get("NUMBA_CACHE_DIR")
+                or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
+                                "passivewalk"))
+
+
 def cache_dir() -> Path:
-    base = (os.environ.get("PASSIVEWALK_CACHE_DIR") or os.environ.get("NUMBA_CACHE_DIR")
-            or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
-                            "passivewalk"))
-    return Path(base) / f"numba-{source_hash()}"
+    return base_dir() / f"numba-{source_hash()}"
 
 
 def configure() -> Path:

@@ -21,13 +21,17 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import json
+import sys
 from pathlib import Path
 from typing import Iterator
 
+from passivewalk._cache import base_dir as _cache_base
 from passivewalk._cache import numba_version
+from passivewalk._files import write_text_atomic
 
 
-__all__ = ["PACKAGE_ROOT", "module_path", "imports_of", "closure", "fingerprint"]
+__all__ = ["PACKAGE_ROOT", "module_path", "imports_of", "closure", "fingerprint", "save_parsed"]
 
 _PKG = "passivewalk"
 #: The package's source directory.
@@ -77,29 +81,83 @@ def _statements(body: list) -> Iterator[ast.stmt]:
                 todo.extend(reversed([c for c in children if isinstance(c, ast.AST)]))
 
 
+#: Parsed import statements on disk, by the sha256 of a module's source (parsing is
+#: ~0.2 s of every Snakemake start; reading and hashing the sources ~0.01 s).
+_DISK_NAME = f"imports-py{sys.version_info[0]}{sys.version_info[1]}-v1.json"
+#: Entries kept when the file is rewritten (the oldest beyond this are dropped).
+_DISK_MAX = 2000
+_disk: dict[str, list] | None = None
+_disk_dirty = False
+
+
+def _disk_path() -> Path:
+    return _cache_base() / _DISK_NAME
+
+
+def _disk_cache() -> dict[str, list]:
+    global _disk
+    if _disk is None:
+        try:
+            data = json.loads(_disk_path().read_text(encoding="utf-8"))
+            _disk = data if isinstance(data, dict) else {}
+        except (OSError, ValueError):
+            _disk = {}
+    return _disk
+
+
+def save_parsed() -> None:
+    """Write the parsed statements found since the last save (atomically; a failure to
+    write is harmless: the next process parses again)."""
+    global _disk_dirty
+    if not _disk_dirty or _disk is None:
+        return
+    items = list(_disk.items())[-_DISK_MAX:]
+    try:
+        write_text_atomic(_disk_path(), json.dumps(dict(items), separators=(",", ":")))
+    except OSError:
+        return
+    _disk_dirty = False
+
+
+def _parsed(data: bytes, path: Path, lazy: bool) -> list:
+    """The import statements of a module's source: ``[level, module, [names]]`` (level
+    -1: ``import a, b``), from the disk cache or parsed."""
+    global _disk_dirty
+    key = hashlib.sha256(data + (b"\0lazy" if lazy else b"\0top")).hexdigest()
+    disk = _disk_cache()
+    hit = disk.get(key)
+    if isinstance(hit, list):
+        return hit
+    tree = ast.parse(data.decode("utf-8"), str(path))
+    out: list = []
+    for node in (_statements(tree.body) if lazy else iter(tree.body)):
+        if isinstance(node, ast.Import):
+            out.append([-1, "", [a.name for a in node.names]])
+        elif isinstance(node, ast.ImportFrom):
+            out.append([node.level, node.module or "", [a.name for a in node.names]])
+    disk[key] = out
+    _disk_dirty = True
+    return out
+
+
 @functools.lru_cache(maxsize=None)
 def _imports(name: str, root: Path, lazy: bool, path_s: str, mtime_ns: int,
              size: int) -> frozenset[str]:
     path = Path(path_s)
-    tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
     is_pkg = path.name == "__init__.py"
-    nodes = _statements(tree.body) if lazy else iter(tree.body)
     out: set[str] = set()
-    for node in nodes:
-        if isinstance(node, ast.Import):
-            targets = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                pkg = name.split(".")
-                pkg = pkg[: len(pkg) - node.level + (1 if is_pkg else 0)]
-                mod = ".".join(pkg + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
-            # `from passivewalk.x import y`: the submodule x.y if there is one, else x
-            targets = [f"{mod}.{a.name}" if module_path(f"{mod}.{a.name}", root) else mod
-                       for a in node.names]
+    for level, module, names in _parsed(path.read_bytes(), path, lazy):
+        if level < 0:
+            targets = list(names)
         else:
-            continue
+            if level:
+                pkg = name.split(".")
+                pkg = pkg[: len(pkg) - level + (1 if is_pkg else 0)]
+                mod = ".".join(pkg + ([module] if module else []))
+            else:
+                mod = module
+            # `from passivewalk.x import y`: the submodule x.y if there is one, else x
+            targets = [f"{mod}.{a}" if module_path(f"{mod}.{a}", root) else mod for a in names]
         for t in targets:
             if t.split(".")[0] == _PKG and module_path(t, root) is not None:
                 out.add(t)
@@ -130,6 +188,7 @@ def _fingerprint(names: tuple[str, ...], root: Path) -> str:
         p = module_path(n, root)
         h.update(n.encode() + b"\0" + p.read_bytes() + b"\0")
     version = _version(root)
+    save_parsed()
     return f"{version}+{h.hexdigest()[:16]}"
 
 

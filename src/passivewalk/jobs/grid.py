@@ -1,4 +1,5 @@
-"""Jobs of the grid fan-out: warm cache, seed, spine, columns, aggregate, reproduction.
+"""Jobs of the grid fan-out: seed, spine, columns, aggregate, reproduction (the warm
+cache before them: :mod:`passivewalk.jobs.warm`).
 
 Each reads the files of the jobs before it (checked against the study's
 config hash), calls :mod:`passivewalk.study.fanout` and writes its file
@@ -7,30 +8,20 @@ atomically with the provenance of :func:`passivewalk.jobs._common.study_metadata
 
 from __future__ import annotations
 
-import json
 from typing import Any, Mapping, Sequence
 
-from passivewalk import __version__
-from passivewalk._files import atomic_write, write_text_atomic
+from passivewalk._files import atomic_write
 from passivewalk.jobs._common import as_study, job, job_fingerprint, log, read_records, write_records
 from passivewalk.jobs.aggregate import run_aggregate  # noqa: F401 (the grid jobs, all here)
 from passivewalk.study.config import Study
-from passivewalk.study.fanout import solve_columns, solve_seed, solve_spine, warm_cache
+from passivewalk.study.fanout import solve_columns, solve_seed, solve_spine
 from passivewalk.study.rows import reproduction_rows
 
-__all__ = ["CODE", "run_warm_cache", "run_seed", "run_spine", "run_column", "run_aggregate",
+__all__ = ["CODE", "run_seed", "run_spine", "run_column", "run_aggregate",
            "run_reproduction"]
 
 #: Fingerprint of this module's code (``code_hash`` of the files it writes).
 CODE = job_fingerprint(__name__)
-
-
-@job
-def run_warm_cache(output: str, *, threads: int = 1) -> None:
-    """Warm numba's cache; write a small JSON report to ``output``."""
-    info = {"package_version": __version__, "code_hash": CODE, **warm_cache()}
-    log.info("cache warm: %s", info)
-    write_text_atomic(output, json.dumps(info, indent=2, sort_keys=True) + "\n")
 
 
 @job

@@ -20,7 +20,7 @@ import importlib
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from passivewalk.jobs._common import GIVEN_FINGERPRINTS, job_fingerprint
+from passivewalk.jobs._job import GIVEN_FINGERPRINTS, job_fingerprint
 
 __all__ = ["Job", "RULES", "code_of", "run_rule"]
 
@@ -48,7 +48,7 @@ _OPT = "passivewalk.jobs.optimize"
 
 #: Rule name -> its job.
 RULES: dict[str, Job] = {
-    "warm_cache": Job(_GRID, "run_warm_cache", lambda s: (_out(s),)),
+    "warm_cache": Job("passivewalk.jobs.warm", "run_warm_cache", lambda s: (_out(s),)),
     "seed": Job(_GRID, "run_seed", lambda s: (s.params.spec, _out(s))),
     "spine": Job(_GRID, "run_spine", lambda s: (s.params.spec, _out(s))),
     "column": Job(_GRID, "run_column",

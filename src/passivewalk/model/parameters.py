@@ -16,17 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from passivewalk.model._generated import PARAM_NAMES
+from passivewalk.model.errors import ParameterError, ParameterWarning
 
 __all__ = ["PARAM_NAMES", "Parameters", "Preset", "PRESETS", "get_preset",
            "ParameterError", "ParameterWarning", "parse_assignment"]
-
-
-class ParameterError(ValueError):
-    """Invalid walker parameters; the message names the field."""
-
-
-class ParameterWarning(UserWarning):
-    """Parameters accepted, but worth a look (e.g. a rounded inertia tensor)."""
 
 
 #: Principal moments may break the triangle inequality by this much (the
