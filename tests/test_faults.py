@@ -375,3 +375,13 @@ def test_writer_writes_a_hidden_temporary_beside_the_target(tmp_path, monkeypatc
     assert tmp.parent == target.parent and tmp.name.startswith(".") and tmp != target
     assert tmp.name.endswith(".tmp") and not tmp.exists()
     assert pq.read_table(target).num_rows == 2
+
+
+def test_schema_is_read_with_a_safe_loader_to_the_same_dict():
+    """The schema is read by libyaml's safe loader when there is one: the same dict
+    as PyYAML's own safe loader."""
+    import yaml
+
+    from passivewalk.study import schema as S
+    S.schema.cache_clear()
+    assert S.schema() == yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))

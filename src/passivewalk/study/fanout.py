@@ -32,7 +32,6 @@ from typing import Any, Mapping, Sequence
 
 import numba
 import numpy as np
-from joblib import Parallel, delayed
 
 from passivewalk import progress
 from passivewalk.analyses.gait import solve_gait
@@ -126,6 +125,8 @@ def _run_branches(study: Study, tasks: Sequence[tuple[Parameters, np.ndarray, st
     else:
         # Threads: the compiled step map releases the GIL; each branch is an
         # independent sequence of computations, so results do not depend on n.
+        # (joblib imported here: ~35 ms that a one-thread job need not pay)
+        from joblib import Parallel, delayed
         results = Parallel(n_jobs=n, backend="threading")(
             delayed(follow_branch)(study, *t) for t in tasks)
     return [r for res in results for r in res]

@@ -36,7 +36,10 @@ _TYPES = {"integer": "an integer", "number": "a number", "string": "a string",
 @functools.lru_cache(maxsize=1)
 def schema() -> dict[str, Any]:
     """The schema as a dict."""
-    return yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
+    # libyaml's safe loader when PyYAML has it: the same dict (a test checks) in a
+    # tenth of the time (~3 ms against ~25 ms, in every process that reads a plan)
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    return yaml.load(SCHEMA_PATH.read_text(encoding="utf-8"), Loader=loader)  # noqa: S506 (a safe loader)
 
 
 def default(definition: str, *keys: str) -> Any:
