@@ -22,7 +22,8 @@ from passivewalk._fingerprint import fingerprint
 from passivewalk.model.errors import ParameterWarning
 from passivewalk.solvers.threads import thread_count
 
-__all__ = ["log", "REGISTRY_MODULE", "GIVEN_FINGERPRINTS", "job_fingerprint", "job_logging", "job"]
+__all__ = ["log", "REGISTRY_MODULE", "GIVEN_FINGERPRINTS", "job_fingerprint", "job_logging", "job",
+           "exit_process"]
 
 log = logging.getLogger("passivewalk.jobs")
 
@@ -83,3 +84,27 @@ def job(fn: Callable) -> Callable:
             log.info("done in %.2f s", time.perf_counter() - t0)
             return result
     return wrapper
+
+
+def exit_process() -> None:
+    """End a job's process at once, with status 0, once the job has returned: its
+    files are written, fsynced and renamed, its log closed.  Python's own teardown
+    (freeing ~800 modules' objects, numba's and LLVM's among them) takes ~0.2 s of a
+    numba job's process and gives nothing to keep; in a study's serial chain that
+    is ~0.2 s per step (measured: ``benchmarks/large_study.py``'s timeline).
+    The standard streams are flushed first.  Under a tracer or coverage
+    measurement it returns instead, and Python exits as usual (their data is
+    written at exit)."""
+    import os
+    import sys
+    cov = sys.modules.get("coverage")
+    if sys.gettrace() is not None or (cov is not None and getattr(cov, "Coverage", None)
+                                      and cov.Coverage.current() is not None):
+        return
+    logging.shutdown()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(0)
