@@ -38,8 +38,11 @@ def schema() -> dict[str, Any]:
     """The schema as a dict."""
     # libyaml's safe loader when PyYAML has it: the same dict (a test checks) in a
     # tenth of the time (~3 ms against ~25 ms, in every process that reads a plan)
-    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    return yaml.load(SCHEMA_PATH.read_text(encoding="utf-8"), Loader=loader)  # noqa: S506 (a safe loader)
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)(SCHEMA_PATH.read_text(encoding="utf-8"))
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
 
 
 def default(definition: str, *keys: str) -> Any:
