@@ -180,6 +180,17 @@ MUTANTS: list[Mutant] = [
            ("tests/test_faults.py::test_writer_writes_a_hidden_temporary_beside_the_target",),
            kind="dataset",
            old_tests=("tests/test_workflow.py::test_interrupted_run_leaves_no_partial_parquet",)),
+    Mutant("warm_marker_ignores_source_stamps",
+           "the filled-cache marker stays valid after a kernel source is touched",
+           (("_warm_marker.py", 'and marker["cpu"] == _cpu() and marker["sources"] == _stamps(package)',
+             'and marker["cpu"] == _cpu()', 1),),
+           ("tests/test_warm_marker.py::test_a_touched_kernel_source_invalidates",),
+           kind="workflow"),
+    Mutant("parsed_imports_keyed_by_path", "parsed imports cached by file path, not by content",
+           (("_fingerprint.py", 'key = hashlib.sha256(data + (b"\\0lazy" if lazy else b"\\0top")).hexdigest()',
+             'key = hashlib.sha256(str(path).encode() + (b"\\0lazy" if lazy else b"\\0top")).hexdigest()', 1),),
+           ("tests/test_fingerprints.py::test_the_disk_cache_is_read_and_keyed_by_content",),
+           kind="workflow"),
 ]
 assert all(n > 0 and a != b for m in MUTANTS for _, a, b, n in m.patches)
 assert len({m.name for m in MUTANTS}) == len(MUTANTS)
