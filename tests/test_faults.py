@@ -379,9 +379,11 @@ def test_writer_writes_a_hidden_temporary_beside_the_target(tmp_path, monkeypatc
 
 def test_schema_is_read_with_a_safe_loader_to_the_same_dict():
     """The schema is read by libyaml's safe loader when there is one: the same dict
-    as PyYAML's own safe loader."""
+    as PyYAML's own (pure-Python) safe loader."""
     import yaml
 
     from passivewalk.study import schema as S
+    if not getattr(yaml, "__with_libyaml__", False):
+        pytest.skip("PyYAML without libyaml: the schema is read by the same loader")
     S.schema.cache_clear()
     assert S.schema() == yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))

@@ -186,3 +186,16 @@ def test_a_corrupt_disk_cache_is_ignored(disk):
         "passivewalk", "passivewalk.c", "passivewalk.sub", "passivewalk.sub.a", "passivewalk.sub.b")
     F.save_parsed()
     assert isinstance(json.loads(F._disk_path().read_text()), dict)
+
+
+def test_a_malformed_disk_entry_is_parsed_again(disk):
+    F, root = disk
+    want = F.closure("passivewalk.sub.a", root=root)
+    F.save_parsed()
+    data = json.loads(F._disk_path().read_text())
+    for key in data:
+        data[key] = [["not", "an", "entry"]]           # valid JSON, wrong shape
+    F._disk_path().write_text(json.dumps(data))
+    F._disk = None
+    F._imports.cache_clear()
+    assert F.closure("passivewalk.sub.a", root=root) == want

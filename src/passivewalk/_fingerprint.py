@@ -24,7 +24,7 @@ import hashlib
 import json
 import sys
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
 from passivewalk._cache import base_dir as _cache_base
 from passivewalk._cache import numba_version
@@ -82,16 +82,32 @@ def _statements(body: list) -> Iterator[ast.stmt]:
 
 
 #: Parsed import statements on disk, by the sha256 of a module's source (parsing is
-#: ~0.2 s of every Snakemake start; reading and hashing the sources ~0.01 s).
-_DISK_NAME = f"imports-py{sys.version_info[0]}{sys.version_info[1]}-v1.json"
+#: ~0.2 s of every Snakemake start; reading and hashing the sources ~0.01 s).  The
+#: file's name holds the Python version and a hash of this module's own source,
+#: so that a change of the parser starts a new file.
+_DISK_NAME = "imports-py{}{}-{}.json"
 #: Entries kept when the file is rewritten (the oldest beyond this are dropped).
 _DISK_MAX = 2000
 _disk: dict[str, list] | None = None
 _disk_dirty = False
 
 
+@functools.lru_cache(maxsize=1)
+def _disk_name() -> str:
+    own = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
+    return _DISK_NAME.format(sys.version_info[0], sys.version_info[1], own)
+
+
 def _disk_path() -> Path:
-    return _cache_base() / _DISK_NAME
+    return _cache_base() / _disk_name()
+
+
+def _well_formed(entry: Any) -> bool:
+    """A disk entry as :func:`_parsed` writes it: ``[[level, module, [names]], ...]``."""
+    return isinstance(entry, list) and all(
+        isinstance(e, list) and len(e) == 3 and isinstance(e[0], int)
+        and isinstance(e[1], str) and isinstance(e[2], list)
+        and all(isinstance(n, str) for n in e[2]) for e in entry)
 
 
 def _disk_cache() -> dict[str, list]:
@@ -126,7 +142,7 @@ def _parsed(data: bytes, path: Path, lazy: bool) -> list:
     key = hashlib.sha256(data + (b"\0lazy" if lazy else b"\0top")).hexdigest()
     disk = _disk_cache()
     hit = disk.get(key)
-    if isinstance(hit, list):
+    if _well_formed(hit):          # anything else (a damaged file): parsed again
         return hit
     tree = ast.parse(data.decode("utf-8"), str(path))
     out: list = []

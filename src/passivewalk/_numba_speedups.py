@@ -27,7 +27,12 @@ a result numba then discards.
    (import, LP64/ILP64 width) is put back before anything else runs, so a kernel
    that does call BLAS or LAPACK still gets it (``numba.np.linalg`` imports scipy
    then, as before).  Without the extension on disk the probe defers to numba's
-   check.
+   check.  Where the extension is there but scipy cannot be imported (a broken
+   install), numba's own check would have said "no BLAS" and compiled
+   ``np.convolve``/``np.correlate`` (its only users of the answer) without it;
+   with the probe such a kernel fails to compile instead, and a BLAS integer
+   width mismatch is reported when a BLAS kernel compiles, not at the first
+   kernel load.  No passivewalk kernel uses either.
 
 All patch numba internals, so :func:`apply` checks that they are where expected
 and otherwise does nothing (numba then runs unchanged); ``PASSIVEWALK_NUMBA_SPEEDUPS=0``
@@ -114,6 +119,8 @@ def _probe_blas_on_disk() -> None:
     linalg.ensure_blas = lambda: None     # arraymath's import-time check only
     try:
         from numba.np import arraymath
+    except Exception:          # numba's internals moved: numba imports it itself later
+        return
     finally:
         linalg.ensure_blas = original
     if getattr(arraymath, "ensure_blas", original) is not original:

@@ -5,25 +5,35 @@ any other job starts, so that no two processes compile into one numba cache at
 once (numba 0.68 can then leave an index pointing at another signature's code).
 Once it has, :func:`write` leaves a marker in the cache directory, and a later
 ``warm_cache`` job that finds a valid marker (:func:`read`) need not import numba
-at all: ~0.3 s instead of ~1.5 s on the critical path of every study.
+at all: ~0.01 s instead of ~0.65 s in the job, and no numba process to start and
+end, on the critical path of every study.
 
-A marker is valid for one package directory on one kind of CPU only, and only
-while numba would still use what it compiled then.  numba's cache is keyed on
-more than the sources :mod:`passivewalk._cache` hashes: its subdirectories are
-named by the absolute source directory, each index is stamped with its source
-file's modification time and size (a ``git checkout`` that rewrites a file
-unchanged still makes numba recompile), and each entry with the CPU.  So the
-marker's file name holds a hash of the package directory and of the CPU, and
-the marker records the stamp of every kernel source and the index files that
-were there; :func:`read` returns None if any of these has changed or gone.
+A marker must not outlive what numba would find.  numba (``numba/core/caching.py``)
+looks a kernel up in a subdirectory named by the sha1 of its source directory's
+absolute path as imported (symbolic links not resolved), in an index named
+``<module>.<function>-<line>.py<major><minor><abiflags>.nbi``, stamped with the
+sha256 of the source, under a key holding the CPU (LLVM's name and features, or
+``NUMBA_CPU_NAME`` / ``NUMBA_CPU_FEATURES``), with the code in ``.nbc`` files
+beside the index.  So the marker's file name holds a hash of the package
+directory as imported, of this CPU (/proc/cpuinfo), of the Python version tag and
+of numba's two CPU settings; the marker lists the index files of this package
+directory and Python version, and :func:`read` requires each of them, with at
+least one data file, still there.  The sources' content is the cache directory's
+own name (:func:`passivewalk._cache.source_hash`); the marker also records each
+kernel source's modification time and size and is invalid once either changes
+(stricter than numba 0.68, which only hashes the content: a checkout that
+rewrites a file unchanged costs one warming, and an older numba that stamped
+by time is covered too).  ``.numba_config.yaml`` files are not looked at.
 """
 
 from __future__ import annotations
 
+import glob
 import hashlib
 import json
 import os
 import platform
+import sys
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -33,11 +43,12 @@ from passivewalk._files import write_text_atomic
 __all__ = ["host_key", "marker_path", "write", "read"]
 
 #: Bumped when the marker's content changes meaning.
-_FORMAT = 1
+_FORMAT = 2
 
 
 def _cpu() -> str:
-    """What identifies this CPU to numba's cache (model and feature flags)."""
+    """What identifies this CPU to numba's cache (model and feature flags), and
+    numba's own CPU settings."""
     try:
         with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
             text = f.read(65536)
@@ -50,17 +61,28 @@ def _cpu() -> str:
         key, _, value = line.partition(":")
         fields[key.strip()] = value.strip()
     parts = [platform.machine(), fields.get("model name", platform.processor()),
-             fields.get("flags", fields.get("Features", ""))]
+             fields.get("flags", fields.get("Features", "")),
+             "NUMBA_CPU_NAME=" + os.environ.get("NUMBA_CPU_NAME", ""),
+             "NUMBA_CPU_FEATURES=" + os.environ.get("NUMBA_CPU_FEATURES", "")]
     return "\n".join(parts)
 
 
+def _python_tag() -> str:
+    """numba's Python tag in cache file names, e.g. ``py311``."""
+    return "py%d%d%s" % (sys.version_info[0], sys.version_info[1], getattr(sys, "abiflags", ""))
+
+
 def _package(package: Path | None) -> Path:
-    return Path(package if package is not None else _cache._PKG).resolve()
+    """The package directory as imported (absolute, symbolic links kept: numba's
+    cache subdirectories are named by that path)."""
+    if package is None:
+        package = Path(os.path.dirname(_cache.__file__))
+    return Path(os.path.abspath(package))
 
 
 def host_key(package: Path | None = None) -> str:
-    """Hash of the package directory and of this CPU (part of the marker's name)."""
-    h = hashlib.sha256(f"{_package(package)}\0{_cpu()}".encode())
+    """Hash of the package directory, this CPU and the Python tag (the marker's name)."""
+    h = hashlib.sha256(f"{_package(package)}\0{_cpu()}\0{_python_tag()}".encode())
     return h.hexdigest()[:16]
 
 
@@ -71,12 +93,35 @@ def marker_path(cache: Path | None = None, package: Path | None = None) -> Path:
 
 
 def _stamps(package: Path) -> dict[str, list[int]]:
-    """(mtime_ns, size) of every kernel source (numba's own staleness test)."""
+    """(mtime_ns, size) of every kernel source."""
     out = {}
     for f in _cache.kernel_sources(package):
         st = f.stat()
         out[f.relative_to(package).as_posix()] = [st.st_mtime_ns, st.st_size]
     return out
+
+
+def _subdir(source: Path) -> str:
+    """numba's cache subdirectory of a source file (``get_suitable_cache_subpath``)."""
+    parent = os.path.dirname(os.path.abspath(source))
+    return f"{os.path.basename(parent)}_{hashlib.sha1(parent.encode()).hexdigest()}"
+
+
+def _index_files(cache: Path, package: Path) -> list[str]:
+    """The index files of ``package``'s kernel sources for this Python, relative to
+    ``cache``."""
+    tag = _python_tag()
+    out = []
+    for f in _cache.kernel_sources(package):
+        sub = cache / _subdir(f)
+        out += [p.relative_to(cache).as_posix() for p in sub.glob(f"{f.stem}.*.{tag}.nbi")]
+    return sorted(out)
+
+
+def _present(cache: Path, index: str) -> bool:
+    """The index file and at least one data file of it are there."""
+    p = cache / index
+    return p.is_file() and any(p.parent.glob(glob.escape(p.name[:-len(".nbi")]) + ".*.nbc"))
 
 
 def write(info: Mapping[str, Any], cache: Path | None = None,
@@ -85,9 +130,9 @@ def write(info: Mapping[str, Any], cache: Path | None = None,
     them all); ``info`` is kept in the marker.  Written atomically."""
     cache = Path(cache) if cache is not None else _cache.cache_dir()
     package = _package(package)
-    index = sorted(p.relative_to(cache).as_posix() for p in cache.rglob("*.nbi"))
     marker = {"format": _FORMAT, "package": str(package), "cpu": _cpu(),
-              "sources": _stamps(package), "index_files": index, "info": dict(info)}
+              "python": _python_tag(), "sources": _stamps(package),
+              "index_files": _index_files(cache, package), "info": dict(info)}
     path = marker_path(cache, package)
     write_text_atomic(path, json.dumps(marker, indent=1, sort_keys=True) + "\n")
     return path
@@ -95,17 +140,20 @@ def write(info: Mapping[str, Any], cache: Path | None = None,
 
 def read(cache: Path | None = None, package: Path | None = None) -> dict[str, Any] | None:
     """The marker's ``info`` if the marker is valid for ``package`` on this machine
-    (same directory, CPU, kernel sources' stamps; every index file still there),
-    else None.  A missing, unreadable or foreign marker is None, never an error."""
+    (same directory, CPU, Python, kernel sources' stamps; every index file, with a
+    data file, still there), else None.  A missing, unreadable or foreign marker is
+    None, never an error."""
     cache = Path(cache) if cache is not None else _cache.cache_dir()
     package = _package(package)
     path = marker_path(cache, package)
     try:
         marker = json.loads(path.read_text(encoding="utf-8"))
         valid = (marker["format"] == _FORMAT and marker["package"] == str(package)
-                 and marker["cpu"] == _cpu() and marker["sources"] == _stamps(package)
+                 and marker["cpu"] == _cpu() and marker["python"] == _python_tag()
+                 and marker["sources"] == _stamps(package)
                  and marker["index_files"]
-                 and all(os.path.isfile(cache / f) for f in marker["index_files"]))
+                 and all(_present(cache, f) for f in marker["index_files"]))
+        info = dict(marker["info"])
     except (OSError, ValueError, KeyError, TypeError):
         return None
-    return dict(marker["info"], marker=str(path)) if valid else None
+    return dict(info, marker=str(path)) if valid else None

@@ -92,15 +92,17 @@ def exit_process() -> None:
     (freeing ~800 modules' objects, numba's and LLVM's among them) takes ~0.2 s of a
     numba job's process and gives nothing to keep; in a study's serial chain that
     is ~0.2 s per step (measured: ``benchmarks/large_study.py``'s timeline).
-    The standard streams are flushed first.  Under a tracer or coverage
-    measurement it returns instead, and Python exits as usual (their data is
-    written at exit)."""
+
+    What is registered to run at exit still runs first (``atexit``: e.g. the
+    precompile child is stopped and reaped, logging is flushed and closed,
+    coverage saves its data), then the standard streams are flushed.  Under a
+    tracer or a profiler it returns instead, and Python exits as usual."""
+    import atexit
     import os
     import sys
-    cov = sys.modules.get("coverage")
-    if sys.gettrace() is not None or (cov is not None and getattr(cov, "Coverage", None)
-                                      and cov.Coverage.current() is not None):
+    if sys.gettrace() is not None or sys.getprofile() is not None:
         return
+    atexit._run_exitfuncs()     # the handlers, in their order (CPython's own call at exit)
     logging.shutdown()
     for stream in (sys.stdout, sys.stderr):
         try:

@@ -36,8 +36,12 @@ def run_warm_cache(output: str, *, threads: int = 1) -> None:
     else:
         from passivewalk.study.fanout import warm_cache    # numba: only when needed
         warm = warm_cache()
-        marker = _warm_marker.write(warm)
-        info = {**warm, "compiled": True, "marker": str(marker)}
+        try:
+            marker: str | None = str(_warm_marker.write(warm))
+        except OSError as exc:     # a read-only or full cache: warm all the same, next time too
+            log.warning("cache warm, but its marker could not be written: %s", exc)
+            marker = None
+        info = {**warm, "compiled": True, "marker": marker}
         log.info("cache warm: %s", info)
     info.update(package_version=__version__, code_hash=CODE)
     write_text_atomic(output, json.dumps(info, indent=2, sort_keys=True) + "\n")
