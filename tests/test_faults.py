@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import errno
+import json
 import os
 import re
 import signal
@@ -387,3 +388,70 @@ def test_schema_is_read_with_a_safe_loader_to_the_same_dict():
         pytest.skip("PyYAML without libyaml: the schema is read by the same loader")
     S.schema.cache_clear()
     assert S.schema() == yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
+
+
+@pytest.fixture()
+def empty_memo(tmp_path, monkeypatch):
+    from passivewalk.study import schema as S
+    monkeypatch.setenv("PASSIVEWALK_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(S, "_memo", None)
+    monkeypatch.setattr(S, "_memo_new", False)
+    return S
+
+
+def _a_study_dict(S):
+    """A study's dict as a job receives it; the memo emptied again (the plan's own
+    validation remembered the config and the study)."""
+    from passivewalk.study.plan import load_plan
+    d = load_plan({"studies": {"s": {"seed": {"preset": "coleman2001"}, "grid": [
+        {"param": "alpha", "start": 0.06, "stop": 0.08, "count": 3},
+        {"param": "W", "start": 0.3, "stop": 0.4, "count": 2}]}}}).studies["s"].to_dict()
+    S._memo, S._memo_new = None, False
+    S._memo_path().unlink(missing_ok=True)
+    return d
+
+
+def test_validated_values_are_remembered_and_only_those(empty_memo, tmp_path):
+    """A value the schema accepted is not validated again (no jsonschema import in the
+    next process); a rejected value is never remembered, and a value remembered for one
+    part of the schema is validated again for another."""
+    import subprocess
+    import sys
+    S = empty_memo
+    d = _a_study_dict(S)
+    name = d.pop("name")
+    S.check_definition("study", d, f"studies.{name}")
+    bad = dict(d, grid=[dict(d["grid"][0], count=0), d["grid"][1]])
+    with pytest.raises(SC.StudyConfigError, match=r"grid\[0\]\.count: must be >= 1, got 0"):
+        S.check_definition("study", bad, "studies.s")
+    S.save_memo()
+    assert len(json.loads(S._memo_path().read_text())) == 1
+    code = ("import json, sys\n"
+            "from passivewalk.study import schema as S\n"
+            "d = json.loads(sys.argv[1])\n"
+            "S.check_definition('study', d, 'studies.s')\n"
+            "print('jsonschema' in sys.modules)\n"
+            "try:\n"
+            "    S.check_definition('study', dict(d, grid=[dict(d['grid'][0], count=0), d['grid'][1]]),"
+            " 'studies.s')\n"
+            "except Exception as e:\n"
+            "    print(type(e).__name__)\n")
+    env = dict(os.environ, PASSIVEWALK_CACHE_DIR=str(tmp_path / "cache"))
+    r = subprocess.run([sys.executable, "-c", code, json.dumps(d)], capture_output=True,
+                       text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False", "StudyConfigError"]
+    # the same dict checked against another part of the schema is not taken as valid
+    with pytest.raises(SC.StudyConfigError):
+        S.check_definition("optimize", d, "optimize.x")
+
+
+def test_a_corrupt_memo_is_ignored(empty_memo):
+    S = empty_memo
+    d = _a_study_dict(S)
+    d.pop("name")
+    S._memo_path().parent.mkdir(parents=True, exist_ok=True)
+    S._memo_path().write_text('{"not": "a list"')
+    S.check_definition("study", d, "studies.s")
+    S.save_memo()
+    assert len(json.loads(S._memo_path().read_text())) == 1

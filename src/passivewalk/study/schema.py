@@ -14,16 +14,20 @@ the studies a probe names -- is checked in Python by the parsers.
 
 from __future__ import annotations
 
+import atexit
 import functools
+import hashlib
+import json
 from pathlib import Path
 from typing import Any, Mapping
 
 import yaml
-from jsonschema import Draft202012Validator
 
+from passivewalk import _cache
+from passivewalk._files import write_text_atomic
 from passivewalk.study._validate import StudyConfigError
 
-__all__ = ["SCHEMA_PATH", "schema", "default", "check_config", "check_definition"]
+__all__ = ["SCHEMA_PATH", "schema", "default", "check_config", "check_definition", "save_memo"]
 
 #: The schema file (package data).
 SCHEMA_PATH = Path(__file__).resolve().parent / "config.schema.yaml"
@@ -89,8 +93,74 @@ def _message(e) -> str:
     return f"{where}: {e.message}"
 
 
-def _check(sch: Mapping[str, Any], value: Any, prefix: str = "") -> None:
+#: Values found valid, by the sha256 of the schema's file, the part of it checked and
+#: the value's canonical JSON: a job re-validates its study's dict, which the
+#: workflow's plan validated before it, and would otherwise import jsonschema for it
+#: (~55 ms of every job's start).  Validating the same value against the same
+#: schema cannot give another answer, so the memo is only ever a shortcut.
+_MEMO_NAME = "validated-v1.json"
+#: Entries kept when the file is rewritten (the oldest beyond this are dropped).
+_MEMO_MAX = 2000
+_memo: dict[str, int] | None = None
+_memo_new = False
+
+
+def _memo_path() -> Path:
+    return _cache.base_dir() / _MEMO_NAME
+
+
+@functools.lru_cache(maxsize=1)
+def _schema_digest() -> bytes:
+    return hashlib.sha256(SCHEMA_PATH.read_bytes()).digest()
+
+
+def _memo_key(part: str, value: Any) -> str | None:
+    try:
+        text = json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    except (TypeError, ValueError):      # not plain JSON (e.g. a numpy number): validate
+        return None
+    return hashlib.sha256(_schema_digest() + f"\0{part}\0{text}".encode()).hexdigest()
+
+
+def _memo_entries() -> dict[str, int]:
+    global _memo
+    if _memo is None:
+        try:
+            data = json.loads(_memo_path().read_text(encoding="utf-8"))
+            _memo = {k: 1 for k in data if isinstance(k, str)} if isinstance(data, list) else {}
+        except (OSError, ValueError, TypeError):
+            _memo = {}
+    return _memo
+
+
+def save_memo() -> None:
+    """Write the values found valid since the last save (atomically; at exit)."""
+    global _memo_new
+    if not _memo_new or _memo is None:
+        return
+    try:
+        write_text_atomic(_memo_path(), json.dumps(list(_memo)[-_MEMO_MAX:]))
+    except OSError:
+        return                           # no memo: the next process validates again
+    _memo_new = False
+
+
+def _remember(key: str) -> None:
+    global _memo_new
+    if not _memo_new:
+        atexit.register(save_memo)
+    _memo_entries()[key] = 1
+    _memo_new = True
+
+
+def _check(sch: Mapping[str, Any], value: Any, prefix: str = "", *, part: str) -> None:
+    key = _memo_key(part, value)
+    if key is not None and key in _memo_entries():
+        return
+    from jsonschema import Draft202012Validator       # ~55 ms: only when validating
     errors = list(Draft202012Validator(sch).iter_errors(value))
+    if not errors and key is not None:
+        _remember(key)
     if errors:
         e = min(errors, key=lambda e: (len(e.absolute_path), _where(e.absolute_path)))
         msg = _message(e)
@@ -103,10 +173,11 @@ def _check(sch: Mapping[str, Any], value: Any, prefix: str = "") -> None:
 def check_config(config: Any) -> None:
     """Validate ``config`` against the schema (nothing is filled in); raise
     :class:`StudyConfigError` naming the first offending key."""
-    _check(schema(), config)
+    _check(schema(), config, part="config")
 
 
 def check_definition(definition: str, value: Any, where: str) -> None:
     """Validate ``value`` against ``$defs.<definition>`` (e.g. a study's dict as a job
     receives it); errors are named from ``where``."""
-    _check({"$ref": f"#/$defs/{definition}", "$defs": schema()["$defs"]}, value, where)
+    _check({"$ref": f"#/$defs/{definition}", "$defs": schema()["$defs"]}, value, where,
+           part=f"$defs/{definition}")
