@@ -1,7 +1,7 @@
 """The package's layers: imports point downwards only, and no module imports itself back.
 
 Ranks (a module may import only modules of its own rank or lower):
-infrastructure (``_cache``, ``_warm_marker``, ``_numba_speedups``, ``_files``, ``_fingerprint``) 0, ``model`` 1,
+infrastructure (``_cache``, ``_memo``, ``_warm_marker``, ``_numba_speedups``, ``_files``, ``_fingerprint``) 0, ``model`` 1,
 ``solvers`` 2, ``analyses`` 3, ``study`` 4, ``presentation`` 5, ``jobs`` 6, the
 CLI (``cli``, ``__main__``) 7.  The package's ``__init__`` is the public facade
 over model, solvers and analyses: as an import target it has rank 3, and its
@@ -16,7 +16,7 @@ import pytest
 
 from passivewalk._fingerprint import PACKAGE_ROOT, imports_of
 
-RANKS = {"_cache": 0, "_warm_marker": 0, "_numba_speedups": 0, "_files": 0, "_fingerprint": 0, "progress": 0, "model": 1, "solvers": 2, "analyses": 3,
+RANKS = {"_cache": 0, "_memo": 0, "_warm_marker": 0, "_numba_speedups": 0, "_files": 0, "_fingerprint": 0, "progress": 0, "model": 1, "solvers": 2, "analyses": 3,
          "study": 4, "presentation": 5, "jobs": 6, "cli": 7, "__main__": 7}
 FACADE_RANK = 3
 

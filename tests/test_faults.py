@@ -394,9 +394,11 @@ def test_schema_is_read_with_a_safe_loader_to_the_same_dict():
 def empty_memo(tmp_path, monkeypatch):
     from passivewalk.study import schema as S
     monkeypatch.setenv("PASSIVEWALK_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.setattr(S, "_memo", None)
-    monkeypatch.setattr(S, "_memo_new", False)
-    return S
+    from passivewalk._memo import DiskMemo
+    memo = DiskMemo("validated-v2.json", valid=lambda v: v is True)
+    monkeypatch.setattr(S, "_VALID", memo)
+    yield S
+    memo.forget()                   # nothing left for its exit-time write
 
 
 def _a_study_dict(S):
@@ -406,8 +408,8 @@ def _a_study_dict(S):
     d = load_plan({"studies": {"s": {"seed": {"preset": "coleman2001"}, "grid": [
         {"param": "alpha", "start": 0.06, "stop": 0.08, "count": 3},
         {"param": "W", "start": 0.3, "stop": 0.4, "count": 2}]}}}).studies["s"].to_dict()
-    S._memo, S._memo_new = None, False
-    S._memo_path().unlink(missing_ok=True)
+    S._VALID.forget()
+    S._VALID.path.unlink(missing_ok=True)
     return d
 
 
@@ -425,7 +427,7 @@ def test_validated_values_are_remembered_and_only_those(empty_memo, tmp_path):
     with pytest.raises(SC.StudyConfigError, match=r"grid\[0\]\.count: must be >= 1, got 0"):
         S.check_definition("study", bad, "studies.s")
     S.save_memo()
-    assert len(json.loads(S._memo_path().read_text())) == 1
+    assert len(json.loads(S._VALID.path.read_text())) == 1
     code = ("import json, sys\n"
             "from passivewalk.study import schema as S\n"
             "d = json.loads(sys.argv[1])\n"
@@ -450,8 +452,8 @@ def test_a_corrupt_memo_is_ignored(empty_memo):
     S = empty_memo
     d = _a_study_dict(S)
     d.pop("name")
-    S._memo_path().parent.mkdir(parents=True, exist_ok=True)
-    S._memo_path().write_text('{"not": "a list"')
+    S._VALID.path.parent.mkdir(parents=True, exist_ok=True)
+    S._VALID.path.write_text('{"not": "a list"')
     S.check_definition("study", d, "studies.s")
     S.save_memo()
-    assert len(json.loads(S._memo_path().read_text())) == 1
+    assert len(json.loads(S._VALID.path.read_text())) == 1

@@ -128,8 +128,9 @@ def disk(tmp_path, monkeypatch):
     """An empty disk cache in tmp_path, and a small package whose imports are known."""
     from passivewalk import _fingerprint as F
     monkeypatch.setenv("PASSIVEWALK_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.setattr(F, "_disk", None)
-    monkeypatch.setattr(F, "_disk_dirty", False)
+    from passivewalk._memo import DiskMemo
+    memo = DiskMemo(F._disk_name, valid=F._well_formed)
+    monkeypatch.setattr(F, "_PARSED", memo)
     F._imports.cache_clear()
     root = tmp_path / "passivewalk"
     (root / "sub").mkdir(parents=True)
@@ -140,6 +141,7 @@ def disk(tmp_path, monkeypatch):
     (root / "sub" / "b.py").write_text("from . import a\n")
     (root / "c.py").write_text("x = 1\n")
     yield F, root
+    memo.forget()                   # nothing left for its exit-time write
     F._imports.cache_clear()
 
 
@@ -149,27 +151,27 @@ def test_parsed_imports_on_disk_give_the_same_closures(disk):
     assert first["passivewalk.sub.a"] == ("passivewalk", "passivewalk.c", "passivewalk.sub",
                                          "passivewalk.sub.a", "passivewalk.sub.b")
     F.save_parsed()
-    path = F._disk_path()
+    path = F._PARSED.path
     # five modules, four distinct sources (the two empty __init__ share an entry)
     assert len(json.loads(path.read_text())) == 4
     # a new process: nothing in memory, the parses from the disk
-    F._disk = None
+    F._PARSED.forget()
     F._imports.cache_clear()
     again = {m: F.closure(m, root=root) for m in first}
-    assert again == first and F._disk_dirty is False
+    assert again == first and F._PARSED.dirty is False
 
 
 def test_the_disk_cache_is_read_and_keyed_by_content(disk):
     F, root = disk
     F.closure("passivewalk.sub.a", root=root)
     F.save_parsed()
-    data = json.loads(F._disk_path().read_text())
+    data = json.loads(F._PARSED.path.read_text())
     # plant a different parse under a.py's own key: it is what the next process sees
     key = hashlib.sha256((root / "sub" / "a.py").read_bytes() + b"\0lazy").hexdigest()
     assert key in data
     data[key] = [[0, "passivewalk", ["c"]]]
-    F._disk_path().write_text(json.dumps(data))
-    F._disk = None
+    F._PARSED.path.write_text(json.dumps(data))
+    F._PARSED.forget()
     F._imports.cache_clear()
     assert F.imports_of("passivewalk.sub.a", root) == {"passivewalk.c"}
     # an edit changes the key: parsed again, the planted entry is not used
@@ -180,22 +182,22 @@ def test_the_disk_cache_is_read_and_keyed_by_content(disk):
 
 def test_a_corrupt_disk_cache_is_ignored(disk):
     F, root = disk
-    F._disk_path().parent.mkdir(parents=True)
-    F._disk_path().write_text("{not json")
+    F._PARSED.path.parent.mkdir(parents=True)
+    F._PARSED.path.write_text("{not json")
     assert F.closure("passivewalk.sub.b", root=root) == (
         "passivewalk", "passivewalk.c", "passivewalk.sub", "passivewalk.sub.a", "passivewalk.sub.b")
     F.save_parsed()
-    assert isinstance(json.loads(F._disk_path().read_text()), dict)
+    assert isinstance(json.loads(F._PARSED.path.read_text()), dict)
 
 
 def test_a_malformed_disk_entry_is_parsed_again(disk):
     F, root = disk
     want = F.closure("passivewalk.sub.a", root=root)
     F.save_parsed()
-    data = json.loads(F._disk_path().read_text())
+    data = json.loads(F._PARSED.path.read_text())
     for key in data:
         data[key] = [["not", "an", "entry"]]           # valid JSON, wrong shape
-    F._disk_path().write_text(json.dumps(data))
-    F._disk = None
+    F._PARSED.path.write_text(json.dumps(data))
+    F._PARSED.forget()
     F._imports.cache_clear()
     assert F.closure("passivewalk.sub.a", root=root) == want

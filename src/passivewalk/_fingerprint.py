@@ -21,14 +21,12 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
-import json
 import sys
 from pathlib import Path
 from typing import Any, Iterator
 
-from passivewalk._cache import base_dir as _cache_base
 from passivewalk._cache import numba_version
-from passivewalk._files import write_text_atomic
+from passivewalk._memo import DiskMemo
 
 
 __all__ = ["PACKAGE_ROOT", "module_path", "imports_of", "closure", "fingerprint", "save_parsed"]
@@ -81,68 +79,37 @@ def _statements(body: list) -> Iterator[ast.stmt]:
                 todo.extend(reversed([c for c in children if isinstance(c, ast.AST)]))
 
 
-#: Parsed import statements on disk, by the sha256 of a module's source (parsing is
-#: ~0.2 s of every Snakemake start; reading and hashing the sources ~0.01 s).  The
-#: file's name holds the Python version and a hash of this module's own source,
-#: so that a change of the parser starts a new file.
-_DISK_NAME = "imports-py{}{}-{}.json"
-#: Entries kept when the file is rewritten (the oldest beyond this are dropped).
-_DISK_MAX = 2000
-_disk: dict[str, list] | None = None
-_disk_dirty = False
-
-
-@functools.lru_cache(maxsize=1)
 def _disk_name() -> str:
+    """The parse memo's file: the Python version and a hash of this module's own
+    source in its name, so that a change of the parser starts a new file."""
     own = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
-    return _DISK_NAME.format(sys.version_info[0], sys.version_info[1], own)
-
-
-def _disk_path() -> Path:
-    return _cache_base() / _disk_name()
+    return f"imports-py{sys.version_info[0]}{sys.version_info[1]}-{own}.json"
 
 
 def _well_formed(entry: Any) -> bool:
-    """A disk entry as :func:`_parsed` writes it: ``[[level, module, [names]], ...]``."""
+    """A memo entry as :func:`_parsed` writes it: ``[[level, module, [names]], ...]``."""
     return isinstance(entry, list) and all(
         isinstance(e, list) and len(e) == 3 and isinstance(e[0], int)
         and isinstance(e[1], str) and isinstance(e[2], list)
         and all(isinstance(n, str) for n in e[2]) for e in entry)
 
 
-def _disk_cache() -> dict[str, list]:
-    global _disk
-    if _disk is None:
-        try:
-            data = json.loads(_disk_path().read_text(encoding="utf-8"))
-            _disk = data if isinstance(data, dict) else {}
-        except (OSError, ValueError):
-            _disk = {}
-    return _disk
+#: Parsed import statements on disk, by the sha256 of a module's source (parsing is
+#: ~0.2 s of every Snakemake start; reading and hashing the sources ~0.01 s).
+_PARSED = DiskMemo(_disk_name, valid=_well_formed)
 
 
 def save_parsed() -> None:
-    """Write the parsed statements found since the last save (atomically; a failure to
-    write is harmless: the next process parses again)."""
-    global _disk_dirty
-    if not _disk_dirty or _disk is None:
-        return
-    items = list(_disk.items())[-_DISK_MAX:]
-    try:
-        write_text_atomic(_disk_path(), json.dumps(dict(items), separators=(",", ":")))
-    except OSError:
-        return
-    _disk_dirty = False
+    """Write the parsed statements found since the last save (also done at exit)."""
+    _PARSED.save()
 
 
 def _parsed(data: bytes, path: Path, lazy: bool) -> list:
     """The import statements of a module's source: ``[level, module, [names]]`` (level
     -1: ``import a, b``), from the disk cache or parsed."""
-    global _disk_dirty
     key = hashlib.sha256(data + (b"\0lazy" if lazy else b"\0top")).hexdigest()
-    disk = _disk_cache()
-    hit = disk.get(key)
-    if _well_formed(hit):          # anything else (a damaged file): parsed again
+    hit = _PARSED.get(key)           # None also for a damaged entry: parsed again
+    if hit is not None:
         return hit
     tree = ast.parse(data.decode("utf-8"), str(path))
     out: list = []
@@ -151,8 +118,7 @@ def _parsed(data: bytes, path: Path, lazy: bool) -> list:
             out.append([-1, "", [a.name for a in node.names]])
         elif isinstance(node, ast.ImportFrom):
             out.append([node.level, node.module or "", [a.name for a in node.names]])
-    disk[key] = out
-    _disk_dirty = True
+    _PARSED.put(key, out)
     return out
 
 
@@ -204,7 +170,6 @@ def _fingerprint(names: tuple[str, ...], root: Path) -> str:
         p = module_path(n, root)
         h.update(n.encode() + b"\0" + p.read_bytes() + b"\0")
     version = _version(root)
-    save_parsed()
     return f"{version}+{h.hexdigest()[:16]}"
 
 

@@ -4,7 +4,7 @@ On a cold cache (or one numba would no longer use: :mod:`passivewalk._warm_marke
 it compiles or loads every kernel the studies use
 (:func:`passivewalk.study.fanout.warm_cache`) and then leaves the cache's marker.
 With a valid marker it only writes its report: it imports neither numba nor the
-solvers (~0.3 s instead of ~1.5 s before the next job of the chain can start).
+solvers (~0.01 s in the job instead of ~0.65 s, and no numba process to end).
 """
 
 from __future__ import annotations

@@ -14,17 +14,15 @@ the studies a probe names -- is checked in Python by the parsers.
 
 from __future__ import annotations
 
-import atexit
 import functools
 import hashlib
-import json
 from pathlib import Path
 from typing import Any, Mapping
 
 import yaml
 
-from passivewalk import _cache
-from passivewalk._files import write_text_atomic
+from passivewalk._files import canonical_json
+from passivewalk._memo import DiskMemo
 from passivewalk.study._validate import StudyConfigError
 
 __all__ = ["SCHEMA_PATH", "schema", "default", "check_config", "check_definition", "save_memo"]
@@ -98,15 +96,7 @@ def _message(e) -> str:
 #: workflow's plan validated before it, and would otherwise import jsonschema for it
 #: (~55 ms of every job's start).  Validating the same value against the same
 #: schema cannot give another answer, so the memo is only ever a shortcut.
-_MEMO_NAME = "validated-v1.json"
-#: Entries kept when the file is rewritten (the oldest beyond this are dropped).
-_MEMO_MAX = 2000
-_memo: dict[str, int] | None = None
-_memo_new = False
-
-
-def _memo_path() -> Path:
-    return _cache.base_dir() / _MEMO_NAME
+_VALID = DiskMemo("validated-v2.json", valid=lambda v: v is True)
 
 
 @functools.lru_cache(maxsize=1)
@@ -116,51 +106,25 @@ def _schema_digest() -> bytes:
 
 def _memo_key(part: str, value: Any) -> str | None:
     try:
-        text = json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=False)
+        text = canonical_json(value)
     except (TypeError, ValueError):      # not plain JSON (e.g. a numpy number): validate
         return None
     return hashlib.sha256(_schema_digest() + f"\0{part}\0{text}".encode()).hexdigest()
 
 
-def _memo_entries() -> dict[str, int]:
-    global _memo
-    if _memo is None:
-        try:
-            data = json.loads(_memo_path().read_text(encoding="utf-8"))
-            _memo = {k: 1 for k in data if isinstance(k, str)} if isinstance(data, list) else {}
-        except (OSError, ValueError, TypeError):
-            _memo = {}
-    return _memo
-
-
 def save_memo() -> None:
-    """Write the values found valid since the last save (atomically; at exit)."""
-    global _memo_new
-    if not _memo_new or _memo is None:
-        return
-    try:
-        write_text_atomic(_memo_path(), json.dumps(list(_memo)[-_MEMO_MAX:]))
-    except OSError:
-        return                           # no memo: the next process validates again
-    _memo_new = False
-
-
-def _remember(key: str) -> None:
-    global _memo_new
-    if not _memo_new:
-        atexit.register(save_memo)
-    _memo_entries()[key] = 1
-    _memo_new = True
+    """Write the values found valid since the last save (also done at exit)."""
+    _VALID.save()
 
 
 def _check(sch: Mapping[str, Any], value: Any, prefix: str = "", *, part: str) -> None:
     key = _memo_key(part, value)
-    if key is not None and key in _memo_entries():
+    if key is not None and _VALID.get(key):
         return
     from jsonschema import Draft202012Validator       # ~55 ms: only when validating
     errors = list(Draft202012Validator(sch).iter_errors(value))
     if not errors and key is not None:
-        _remember(key)
+        _VALID.put(key, True)
     if errors:
         e = min(errors, key=lambda e: (len(e.absolute_path), _where(e.absolute_path)))
         msg = _message(e)
