@@ -9,7 +9,7 @@ branch_<name>_events.csv; boundary curves: boundary_<name>.csv).
 
 Only needed when the numbers are meant to change (a solver change); review
 the diff (`git diff .test/expected`) before committing.  The files are
-produced by the code, never edited by hand; tests/test_workflow.py compares
+produced by the code, never edited by hand; tests/workflow/test_workflow.py compares
 every run of the CI study with them (rows sorted by study, col, row; floats
 to 1e-9; the wall-clock column `seconds` is not stored).
 """

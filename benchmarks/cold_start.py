@@ -37,7 +37,7 @@ import time
 
 _PROFILER = r"""
 import collections, json, sys, time
-import passivewalk    # first: sets NUMBA_OPT (passivewalk._cache) before numba is imported
+import passivewalk    # first: sets NUMBA_OPT (passivewalk.infra.cache) before numba is imported
 from numba.core import event as ev
 stack, incl, own = [], collections.Counter(), collections.Counter()
 class Listener(ev.Listener):

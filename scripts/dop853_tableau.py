@@ -5,7 +5,7 @@
 
 The integrator reads its coefficients from that small module instead of importing
 ``scipy.integrate`` (~0.4 s of every start).  Floats are written with ``repr``,
-which round-trips exactly; ``tests/test_generated.py`` checks both the regeneration
+which round-trips exactly; ``tests/unit/model/test_generated.py`` checks both the regeneration
 and that the arrays equal scipy's bit for bit.
 """
 

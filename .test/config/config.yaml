@@ -1,5 +1,5 @@
 # CI study: tiny, finishes in seconds.  Its aggregated results are compared
-# with .test/expected/*.csv by tests/test_workflow.py.
+# with .test/expected/*.csv by tests/workflow/test_workflow.py.
 studies:
   paper:
     description: the published gait of Coleman et al. (2001)

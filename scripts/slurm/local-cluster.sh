@@ -107,7 +107,7 @@ SlurmdPidFile=$STATE/slurmd.daemon-pidfile
 SlurmctldLogFile=$STATE/slurmctld.log
 SlurmdLogFile=$STATE/slurmd.log
 # pgid, not linuxproc: with linuxproc, a cancelled job's inner snakemake that had
-# been re-parented to init survived scancel (hung), seen once in tests/test_slurm.py.
+# been re-parented to init survived scancel (hung), seen once in tests/workflow/test_slurm.py.
 ProctrackType=proctrack/pgid
 TaskPlugin=task/none
 SelectType=select/cons_tres

@@ -15,7 +15,7 @@ Main entry points::
 
 __version__ = "0.1.0"
 
-from passivewalk import _cache
+from passivewalk.infra import cache as _cache
 
 NUMBA_CACHE = _cache.configure()     # before numba is imported (by any compiled kernel)
 

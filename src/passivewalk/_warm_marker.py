@@ -19,7 +19,7 @@ directory as imported, of this CPU (/proc/cpuinfo), of the Python version tag an
 of numba's two CPU settings; the marker lists the index files of this package
 directory and Python version, and :func:`read` requires each of them, with at
 least one data file, still there.  The sources' content is the cache directory's
-own name (:func:`passivewalk._cache.source_hash`); the marker also records each
+own name (:func:`passivewalk.infra.cache.source_hash`); the marker also records each
 kernel source's modification time and size and is invalid once either changes
 (stricter than numba 0.68, which only hashes the content: a checkout that
 rewrites a file unchanged costs one warming, and an older numba that stamped
@@ -37,8 +37,8 @@ import sys
 from pathlib import Path
 from typing import Any, Mapping
 
-from passivewalk import _cache
-from passivewalk._files import write_text_atomic
+from passivewalk.infra import cache as _cache
+from passivewalk.infra.files import write_text_atomic
 
 __all__ = ["host_key", "marker_path", "write", "read"]
 
@@ -76,7 +76,7 @@ def _package(package: Path | None) -> Path:
     """The package directory as imported (absolute, symbolic links kept: numba's
     cache subdirectories are named by that path)."""
     if package is None:
-        package = Path(os.path.dirname(_cache.__file__))
+        package = Path(os.path.dirname(_cache.__file__)).parent
     return Path(os.path.abspath(package))
 
 

@@ -23,7 +23,7 @@ JOB_SCRIPT = "../scripts/job.py"
 
 
 def code(rule):
-    """The fingerprint of the code the rule's job imports (passivewalk._fingerprint):
+    """The fingerprint of the code the rule's job imports (passivewalk.infra.fingerprint):
     a `params:` value, so that Snakemake reruns the rule when that code changes."""
     return code_of(rule)
 

@@ -14,7 +14,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from passivewalk._files import canonical_json
+from passivewalk.infra.files import canonical_json
 from passivewalk.analyses.basin import perturbation_decay
 from passivewalk.model.names import STATE_NAMES
 from passivewalk.model.parameters import Parameters

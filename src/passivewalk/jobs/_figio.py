@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 from matplotlib.figure import Figure
 from PIL import Image
 
-from passivewalk._files import atomic_files, atomic_write
+from passivewalk.infra.files import atomic_files, atomic_write
 from passivewalk.jobs._common import log
 from passivewalk.presentation.figures import save_figure
 
@@ -33,7 +33,7 @@ def figure_outputs(outputs) -> tuple[list[Path], tuple[str, ...]]:
 def save_figures(outputs, draw: Callable[[Path, tuple[str, ...]], Sequence]) -> list[Path]:
     """``draw(stem, formats)`` writes stem.<format> and returns the paths (as the
     :mod:`passivewalk.presentation.figures` functions do), under the hidden
-    temporary names of :func:`passivewalk._files.atomic_files`, renamed onto the
+    temporary names of :func:`passivewalk.infra.files.atomic_files`, renamed onto the
     outputs once all are written: no partial figure is left."""
     outs, formats = figure_outputs(outputs)
     with atomic_files(outs, keep_suffix=True) as tmps:

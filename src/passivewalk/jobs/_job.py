@@ -3,7 +3,7 @@
 A *job* is a ``run_*`` function decorated with :func:`job`: it logs to the job's
 log file, runs with the job's thread count, and knows the fingerprint of its own
 code (:func:`job_fingerprint`: the closure of the passivewalk modules its module
-imports, see :mod:`passivewalk._fingerprint`).  Light on purpose (no numpy, numba
+imports, see :mod:`passivewalk.infra.fingerprint`).  Light on purpose (no numpy, numba
 or pyarrow): the registry and a job that may not need them import only this.
 """
 
@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Callable, Iterator
 
 from passivewalk import __version__
-from passivewalk._fingerprint import fingerprint
+from passivewalk.infra.fingerprint import fingerprint
 from passivewalk.model.errors import ParameterWarning
 from passivewalk.solvers.threads import thread_count
 

@@ -13,7 +13,7 @@ import pandas as pd
 import pyarrow as pa
 
 from passivewalk import __version__
-from passivewalk._files import canonical_json
+from passivewalk.infra.files import canonical_json
 from passivewalk.jobs._common import (as_study, checked_table, job, job_fingerprint, log,
                                       read_records, seed_gait, study_metadata, write_frame)
 from passivewalk.study.dataset import (FORMAT_VERSION, METADATA_KEY, git_info, read_metadata,

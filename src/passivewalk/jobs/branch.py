@@ -12,7 +12,8 @@ from typing import Any, Mapping
 
 import pandas as pd
 
-from passivewalk import __version__, progress
+from passivewalk import __version__
+from passivewalk.infra import progress
 from passivewalk.analyses.branches import (STATE_NAMES, events_table, points_table, run_branch,
                                            walker_boundary)
 from passivewalk.jobs._common import as_study, job, job_fingerprint, log, write_frame

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Mapping
 
-from passivewalk._files import atomic_write
+from passivewalk.infra.files import atomic_write
 from passivewalk.analyses.trajectory import simulate_gait
 from passivewalk.jobs._common import job, log, seed_gait
 from passivewalk.jobs._figio import save_figures, save_message

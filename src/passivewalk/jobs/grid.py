@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Sequence
 
-from passivewalk._files import atomic_write
+from passivewalk.infra.files import atomic_write
 from passivewalk.jobs._common import as_study, job, job_fingerprint, log, read_records, write_records
 from passivewalk.jobs.aggregate import run_aggregate  # noqa: F401 (the grid jobs, all here)
 from passivewalk.study.config import Study

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from passivewalk import __version__
-from passivewalk._files import write_text_atomic
+from passivewalk.infra.files import write_text_atomic
 from passivewalk.analyses.optimize.friction import friction_required
 from passivewalk.analyses.optimize.objective import Problem
 from passivewalk.analyses.optimize.run import (finish, problem_from_config, records_frame,

@@ -5,7 +5,7 @@ workflow script (``workflow/scripts/job.py``) calls :func:`run_rule` with
 Snakemake's ``snakemake`` object, and ``workflow/rules/common.smk`` passes each
 rule :func:`code_of` its job as ``params: code=...``, so that Snakemake's params
 rerun trigger reruns a rule exactly when the code its job imports changes
-(:mod:`passivewalk._fingerprint`).  The job modules are imported by name, only
+(:mod:`passivewalk.infra.fingerprint`).  The job modules are imported by name, only
 when their rule runs: this module imports none of them, so its own fingerprint
 -- part of every job's -- does not cover them all.
 

@@ -13,7 +13,7 @@ import json
 import time
 
 from passivewalk import __version__, _warm_marker
-from passivewalk._files import write_text_atomic
+from passivewalk.infra.files import write_text_atomic
 from passivewalk.jobs._job import job, job_fingerprint, log
 
 __all__ = ["CODE", "run_warm_cache"]

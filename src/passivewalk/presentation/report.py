@@ -40,8 +40,8 @@ from string import Template
 from typing import Any, Mapping
 
 from passivewalk import __version__
-from passivewalk._files import write_text_atomic
-from passivewalk._fingerprint import fingerprint
+from passivewalk.infra.files import write_text_atomic
+from passivewalk.infra.fingerprint import fingerprint
 from passivewalk.presentation._report_html import (_Context, _Raw, _commit, _e, _table,
                                                    file_provenance)
 from passivewalk.presentation._report_items import RENDER
@@ -307,7 +307,7 @@ def check_report(path: str | os.PathLike) -> list[str]:
 
 def build_report(manifest: Mapping[str, Any], output: str | os.PathLike,
                  code_hash: str | None = None) -> Path:
-    """Write the report to ``output`` (atomically: :func:`passivewalk._files.write_text_atomic`)."""
+    """Write the report to ``output`` (atomically: :func:`passivewalk.infra.files.write_text_atomic`)."""
     out = Path(output)
     return write_text_atomic(out, render_report(manifest, out.parent, code_hash))
 

@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from passivewalk import progress
+from passivewalk.infra import progress
 from passivewalk.solvers.branch import (BranchProblem, BranchSettings, _correct, _Fail,
                                         _tangent, follow_branch)
 

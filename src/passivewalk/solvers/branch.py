@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from passivewalk import progress
+from passivewalk.infra import progress
 from passivewalk.solvers.bifurcation import SMOOTH_TESTS, is_neimark_sacker, locate_zero
 from passivewalk.solvers.branchcore import (Boundary, BranchProblem, BranchResult,  # noqa: F401
                                             BranchSettings, Iterated, MapResult, Point, _correct,

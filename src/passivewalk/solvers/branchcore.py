@@ -161,7 +161,7 @@ class BranchSettings:
     #: period-2 branches followed: from the period-doubling points nearest the seed
     period_two_max_branches: int = 2
     #: each regular point advances the process's progress reporter
-    #: (:func:`passivewalk.progress.tick`; a no-op unless a job started one)
+    #: (:func:`passivewalk.infra.progress.tick`; a no-op unless a job started one)
     count_points: bool = True
 
     def __post_init__(self):

@@ -20,7 +20,7 @@ __all__ = ["FixedPointResult", "find_fixed_point", "with_metrics", "fd_jacobian"
 #: Central-difference step (absolute, every component).  The error of max|lambda|
 #: is dominated by truncation, ~90 h^2 (h = 1e-3: 9e-5, 1e-4: 9e-7, 1e-5: ~1e-8),
 #: until integration noise ~tol/h takes over below h ~ 1e-6 (benchmarks/fd_step_study.py,
-#: tests/test_fixedpoint.py::test_fd_step_convergence).  At tol = 1e-12, h = 1e-5 keeps
+#: tests/unit/solvers/test_fixedpoint.py::test_fd_step_convergence).  At tol = 1e-12, h = 1e-5 keeps
 #: the error well below 3e-8 with a margin against noise.
 DEFAULT_FD_STEP = 1e-5
 

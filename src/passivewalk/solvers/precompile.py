@@ -31,7 +31,7 @@ compiles what it does not find in the cache, as without it.
   signature write equivalent files.  Two saving *different* signatures of one
   kernel at the same moment could leave index and data mismatched (numba numbers
   a data file from the index it has read), so the plan lists only kernels that
-  the package compiles with one signature (``tests/test_precompile.py`` checks
+  the package compiles with one signature (``tests/unit/solvers/test_precompile.py`` checks
   that each plan kernel's cache index holds the plan's signature and no other).
 
 Measured with ``benchmarks/cold_start.py`` (see its docstring and the README).
@@ -256,7 +256,7 @@ def main(argv: list[str]) -> int:
     signal.signal(signal.SIGTERM, _exit_on_signal)
     signal.signal(signal.SIGALRM, _exit_on_signal)
     signal.alarm(TIMEOUT_S)
-    from passivewalk._cache import configure
+    from passivewalk.infra.cache import configure
     if str(configure()) != cache:
         return 2
     done = 0

@@ -43,7 +43,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from passivewalk._files import atomic_write, canonical_json
+from passivewalk.infra.files import atomic_write, canonical_json
 from passivewalk.model.names import (LENGTH, PARAM_NAMES, PARAM_UNITS, STATE_NAMES, STATE_UNITS,
                                      TIME)
 from passivewalk.study.arrowcols import column_array
@@ -215,7 +215,7 @@ class DatasetError(ValueError):
 
 def write_table_atomic(table: pa.Table, path: str | os.PathLike) -> Path:
     """Write ``table`` to ``path`` as zstd Parquet, atomically
-    (:func:`passivewalk._files.atomic_write`): a reader, or a rerun after a kill,
+    (:func:`passivewalk.infra.files.atomic_write`): a reader, or a rerun after a kill,
     sees either no file or the complete one."""
     with atomic_write(path) as tmp, open(tmp, "wb") as fh:
         pq.write_table(table, fh, compression="zstd")

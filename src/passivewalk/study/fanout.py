@@ -33,7 +33,7 @@ from typing import Any, Mapping, Sequence
 import numba
 import numpy as np
 
-from passivewalk import progress
+from passivewalk.infra import progress
 from passivewalk.analyses.gait import solve_gait
 from passivewalk.model.parameters import ParameterError, Parameters, ParameterWarning, get_preset
 from passivewalk.solvers.continuation import continue_gait

@@ -21,8 +21,8 @@ from typing import Any, Mapping
 
 import yaml
 
-from passivewalk._files import canonical_json
-from passivewalk._memo import DiskMemo
+from passivewalk.infra.files import canonical_json
+from passivewalk.infra.memo import DiskMemo
 from passivewalk.study._validate import StudyConfigError
 
 __all__ = ["SCHEMA_PATH", "schema", "default", "check_config", "check_definition", "save_memo"]

@@ -10,7 +10,7 @@ from typing import Any, Sequence
 
 import pyarrow as pa
 
-from passivewalk._files import canonical_json
+from passivewalk.infra.files import canonical_json
 from passivewalk.analyses.basin import slice_summary
 from passivewalk.study.dataset import read_metadata, read_table
 from passivewalk.study.probes import finite_or_none

@@ -42,7 +42,7 @@ from typing import Callable
 import numpy as np
 
 from passivewalk.analyses.optimize.objective import Anchor, Evaluator, Problem, STATE_COLUMNS
-from passivewalk.progress import format_seconds
+from passivewalk.infra.progress import format_seconds
 from passivewalk.solvers.fixedpoint import find_fixed_point
 from passivewalk.solvers.stepmap import Walker
 

@@ -1,12 +1,12 @@
 """The package's layers: imports point downwards only, and no module imports itself back.
 
 Ranks (a module may import only modules of its own rank or lower):
-infrastructure (``_cache``, ``_memo``, ``_warm_marker``, ``_numba_speedups``, ``_files``, ``_fingerprint``) 0, ``model`` 1,
+infrastructure (``infra``) 0, ``model`` 1,
 ``solvers`` 2, ``analyses`` 3, ``study`` 4, ``presentation`` 5, ``jobs`` 6, the
 CLI (``cli``, ``__main__``) 7.  The package's ``__init__`` is the public facade
 over model, solvers and analyses: as an import target it has rank 3, and its
 own imports are not checked.  Imports are read statically
-(:mod:`passivewalk._fingerprint`), function-local ones included; cycles are
+(:mod:`passivewalk.infra.fingerprint`), function-local ones included; cycles are
 looked for among the module-level imports (the ones that run on import).
 """
 
@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import pytest
 
-from passivewalk._fingerprint import PACKAGE_ROOT, imports_of
+from passivewalk.infra.fingerprint import PACKAGE_ROOT, imports_of
 
-RANKS = {"_cache": 0, "_memo": 0, "_warm_marker": 0, "_numba_speedups": 0, "_files": 0, "_fingerprint": 0, "progress": 0, "model": 1, "solvers": 2, "analyses": 3,
+RANKS = {"infra": 0, "_warm_marker": 0, "_numba_speedups": 0, "model": 1, "solvers": 2, "analyses": 3,
          "study": 4, "presentation": 5, "jobs": 6, "cli": 7, "__main__": 7}
 FACADE_RANK = 3
 
@@ -90,7 +90,7 @@ def test_no_circular_import():
 def test_the_checks_can_fail(tmp_path, monkeypatch):
     """An upward import and a cycle, planted in a copy of two modules, are found."""
     import shutil
-    import passivewalk._fingerprint as F
+    import passivewalk.infra.fingerprint as F
     root = tmp_path / "passivewalk"
     shutil.copytree(PACKAGE_ROOT, root, ignore=shutil.ignore_patterns("__pycache__"))
     (root / "model" / "names.py").write_text("from passivewalk.jobs import grid\n")
@@ -111,7 +111,7 @@ def test_the_checks_can_fail(tmp_path, monkeypatch):
 ])
 def test_job_closures(module, expected, absent):
     """What the per-job fingerprints rest on: each job family's import closure."""
-    from passivewalk._fingerprint import closure
+    from passivewalk.infra.fingerprint import closure
     c = closure(module)
     assert expected in c and absent not in c
 

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from passivewalk import _cache, _warm_marker
+from passivewalk import _warm_marker
+from passivewalk.infra import cache as _cache
 
 
 def _numba_layout(cache: Path, source: Path, function: str = "f", line: int = 1,

@@ -1,4 +1,4 @@
-"""passivewalk.progress: rate-limited progress reports (points, rate, time left)."""
+"""passivewalk.infra.progress: rate-limited progress reports (points, rate, time left)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from passivewalk import progress as P
+from passivewalk.infra import progress as P
 
 
 class Clock:
@@ -136,7 +136,7 @@ def test_a_spine_job_logs_its_progress(caplog):
 
     from passivewalk.study import fanout as S
     from passivewalk.study.plan import load_studies
-    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / ".test" / "config"
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[3] / ".test" / "config"
                           / "config.yaml").read_text())
     tiny = load_studies(cfg)["tiny"]
     seed = S.solve_seed(tiny)

@@ -15,8 +15,8 @@ import json
 from pathlib import Path
 from typing import Any, Callable
 
-from passivewalk._cache import base_dir
-from passivewalk._files import write_text_atomic
+from passivewalk.infra.cache import base_dir
+from passivewalk.infra.files import write_text_atomic
 
 __all__ = ["DiskMemo"]
 

@@ -27,7 +27,7 @@ import os
 import sys
 from pathlib import Path
 
-_PKG = Path(__file__).resolve().parent
+_PKG = Path(__file__).resolve().parents[1]          # the package directory
 
 #: numba's LLVM optimisation level unless the environment sets ``NUMBA_OPT``.
 DEFAULT_OPT = 1

@@ -22,10 +22,10 @@ from pathlib import Path
 
 import pytest
 
-from passivewalk._fingerprint import closure, fingerprint
+from passivewalk.infra.fingerprint import closure, fingerprint
 from passivewalk.jobs.registry import RULES, code_of
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "src"
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
 
@@ -126,9 +126,9 @@ def test_without_an_edit_nothing_reruns(touched):
 @pytest.fixture()
 def disk(tmp_path, monkeypatch):
     """An empty disk cache in tmp_path, and a small package whose imports are known."""
-    from passivewalk import _fingerprint as F
+    from passivewalk.infra import fingerprint as F
     monkeypatch.setenv("PASSIVEWALK_CACHE_DIR", str(tmp_path / "cache"))
-    from passivewalk._memo import DiskMemo
+    from passivewalk.infra.memo import DiskMemo
     memo = DiskMemo(F._disk_name, valid=F._well_formed)
     monkeypatch.setattr(F, "_PARSED", memo)
     F._imports.cache_clear()

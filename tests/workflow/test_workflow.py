@@ -45,7 +45,7 @@ from passivewalk.study import config as SC
 from passivewalk.study import plan as SP
 from passivewalk.study import specs as SS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
 EXPECTED = ROOT / ".test" / "expected"
 
@@ -201,7 +201,7 @@ def test_outputs_exist(run_a):
 
 def test_matches_expected_results(run_a):
     """Studies, basin slices, rays, their summary and the decay tables against
-    .test/expected with per-column tolerances (tests/ci_expected.py)."""
+    .test/expected with per-column tolerances (tests/workflow/ci_expected.py)."""
     plan = SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text()))
     assert mismatches(run_a, plan) == []
 
@@ -241,7 +241,7 @@ def _plan():
 
 def test_branches_and_boundaries_match_expected(run_a):
     """Branch points and events, boundary curves: part of the one comparison with
-    .test/expected (tests/ci_expected.py)."""
+    .test/expected (tests/workflow/ci_expected.py)."""
     plan = _plan()
     assert plan.branches and plan.boundaries
     assert mismatches(run_a, plan) == []

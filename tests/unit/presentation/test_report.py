@@ -1,7 +1,7 @@
 """The HTML report builder (passivewalk.presentation.report) on small in-process results.
 
 The report of a real workflow run (the CI study) is checked in
-tests/test_workflow.py; here the jobs of one gait are run in-process (seconds):
+tests/workflow/test_workflow.py; here the jobs of one gait are run in-process (seconds):
 the report is self-contained, escapes what it shows, records provenance, fails
 naming a missing file, and a gait that does not exist gives figures and
 captions that say why instead of failing.

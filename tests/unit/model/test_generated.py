@@ -11,7 +11,7 @@ from passivewalk.model import _generated as G
 from passivewalk.model import dynamics as D
 from passivewalk.model import impact as IM
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_committed_code_is_what_the_script_generates(tmp_path):

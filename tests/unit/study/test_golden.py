@@ -19,7 +19,7 @@ from passivewalk.study import dataset as D
 from passivewalk.study import golden as G
 from passivewalk.study.plan import load_studies
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 EXPECTED = ROOT / ".test" / "expected"
 
 

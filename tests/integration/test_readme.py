@@ -1,6 +1,6 @@
 """Every command the README prints in a ```bash block runs as printed.
 
-The query examples are run by tests/test_workflow.py; here the command-line
+The query examples are run by tests/workflow/test_workflow.py; here the command-line
 examples: each line (comments stripped) is run in a fresh directory with this
 checkout's package, and must exit 0.  The long ones -- installs, the whole
 study, SLURM, the benchmark -- are listed in :data:`SKIPPED` with the reason,
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: Printed commands not run here, and why.
 SKIPPED = {
@@ -28,7 +28,7 @@ SKIPPED = {
         "sets a variable in a cluster user's shell (no output)",
     "snakemake --workflow-profile workflow/profiles/slurm --default-resources slurm_partition=compute "
     "slurm_account=my_project runtime=10 mem_mb=1000":
-        "needs a real SLURM cluster (tests/test_slurm.py runs the profile on a local one)",
+        "needs a real SLURM cluster (tests/workflow/test_slurm.py runs the profile on a local one)",
     "passivewalk bench": "a benchmark (minutes; measured by benchmarks/, not by tests)",
 }
 

@@ -5,7 +5,7 @@ import xml.etree.ElementTree as ET
 from passivewalk.presentation.bifurcation import plot_bifurcation, plot_eigenvalue_path
 from passivewalk.solvers.branch import BranchProblem, BranchSettings, continue_branch
 
-from test_branch import DelayedLogistic, FoldMap
+from toy_maps import DelayedLogistic, FoldMap
 
 
 def _check(paths):

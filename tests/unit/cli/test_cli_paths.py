@@ -18,10 +18,10 @@ import pandas as pd
 import pytest
 
 from passivewalk import __version__
-from passivewalk import _cache
+from passivewalk.infra import cache as _cache
 from passivewalk.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def _json(capsys):

@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from passivewalk import Walker, _cache, get_preset
+from passivewalk import Walker, get_preset
+from passivewalk.infra import cache as _cache
 from passivewalk.solvers import precompile as P
 
 SRC = str(Path(P.__file__).resolve().parents[2])

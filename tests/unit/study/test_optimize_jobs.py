@@ -137,7 +137,7 @@ def test_no_feasible_point_is_data(tmp_path):
 
 def test_ci_config_has_a_cheap_optimisation():
     from pathlib import Path
-    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / ".test" / "config"
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[3] / ".test" / "config"
                           / "config.yaml").read_text())
     for s in load_plan(cfg).optimize.values():
         assert len(s.free) <= 2 and s.starts * s.max_evals <= 100

@@ -10,7 +10,7 @@ from passivewalk.study import golden as G
 from passivewalk.study import paths as P
 from passivewalk.study.dataset import DETERMINISTIC_EXCLUDE, read_csv, read_table
 
-EXPECTED = Path(__file__).resolve().parents[1] / ".test" / "expected"
+EXPECTED = Path(__file__).resolve().parents[2] / ".test" / "expected"
 #: Branch and boundary tables: their test-function columns vanish at located events
 #: (rounding noise there), so floats agree to 1e-9 absolute or relative.
 LOOSE = {"*": G.Tolerance(rel=1e-9, abs=1e-9, why="test functions are 0 at events")}

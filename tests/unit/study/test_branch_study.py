@@ -22,7 +22,7 @@ from passivewalk.study.branches import BoundarySpec, BranchSpec
 from passivewalk.study.dataset import read_metadata, read_table
 from passivewalk.study.plan import load_plan
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 TEST_CONFIG = yaml.safe_load((ROOT / ".test" / "config" / "config.yaml").read_text())
 DEFAULT_CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 

@@ -10,7 +10,7 @@ it.  The tests are skipped, with the script's reason, only where it cannot run
   workflow/profiles/slurm``: every rule that is not a ``localrule`` is a SLURM
   job (sbatch, then the plugin's job step srun's the rule); its aggregated
   results are compared with the committed expected results exactly as the
-  local CI study is (tests/test_workflow.py: rows sorted, floats to 1e-9).
+  local CI study is (tests/workflow/test_workflow.py: rows sorted, floats to 1e-9).
 * A fault: a grid-column job (31 rows) is cancelled by the scheduler
   (``scancel``) while it computes; Snakemake (``retries: 1`` in the profile)
   submits it again, no partial or temporary file is left, and its result is
@@ -40,7 +40,7 @@ from ci_expected import mismatches
 from passivewalk.study import dataset as D
 from passivewalk.study.plan import load_plan
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "scripts" / "slurm" / "local-cluster.sh"
 PROFILE = ROOT / "workflow" / "profiles" / "slurm"
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
@@ -163,7 +163,7 @@ def test_ci_study_on_slurm_matches_expected(slurm_run):
     d, out = slurm_run
     cfg = _ci_config()
     plan = load_plan(cfg)
-    # Same comparison as the local CI study (tests/ci_expected.py).
+    # Same comparison as the local CI study (tests/workflow/ci_expected.py).
     assert mismatches(d, plan) == []
     assert (d / "results" / "report.html").is_file()
 

@@ -41,7 +41,7 @@ from passivewalk.study import plan as SP
 from passivewalk.study import specs as SS
 from passivewalk.study.schema import SCHEMA_PATH
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
 
 
@@ -394,7 +394,7 @@ def test_schema_is_read_with_a_safe_loader_to_the_same_dict():
 def empty_memo(tmp_path, monkeypatch):
     from passivewalk.study import schema as S
     monkeypatch.setenv("PASSIVEWALK_CACHE_DIR", str(tmp_path / "cache"))
-    from passivewalk._memo import DiskMemo
+    from passivewalk.infra.memo import DiskMemo
     memo = DiskMemo("validated-v2.json", valid=lambda v: v is True)
     monkeypatch.setattr(S, "_VALID", memo)
     yield S

@@ -9,7 +9,7 @@ import pytest
 from passivewalk.solvers.boundary import follow_boundary
 from passivewalk.solvers.branch import BranchProblem, BranchSettings, continue_branch
 
-from test_branch import DelayedLogistic, FoldMap
+from toy_maps import DelayedLogistic, FoldMap
 
 
 class ShiftedFold(FoldMap):

@@ -25,15 +25,15 @@ import sys
 from pathlib import Path
 from typing import Any, Iterator
 
-from passivewalk._cache import numba_version
-from passivewalk._memo import DiskMemo
+from passivewalk.infra.cache import numba_version
+from passivewalk.infra.memo import DiskMemo
 
 
 __all__ = ["PACKAGE_ROOT", "module_path", "imports_of", "closure", "fingerprint", "save_parsed"]
 
 _PKG = "passivewalk"
 #: The package's source directory.
-PACKAGE_ROOT = Path(__file__).resolve().parent
+PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
 
 def module_path(name: str, root: Path = PACKAGE_ROOT) -> Path | None:
