@@ -4,7 +4,7 @@ The 3D walker of Coleman, Garcia, Mombaur & Ruina, "Prediction of stable
 walking for a toy that cannot stand", Phys. Rev. E 64, 022901 (2001): two rigid
 legs on a frictionless hinge, toroidal feet (the paper's gait: discs; also sphere
 and point feet) rolling without slip on a slope,
-plastic no-slip heelstrikes.  Conventions: see the README (and MODEL.md).
+plastic no-slip heelstrikes.  Conventions: docs/model.md.
 
 Main entry points::
 

@@ -40,7 +40,7 @@ def _nudged(draw_dict):
 
 def _expected_problem(d):
     """The first field that makes parameters d invalid, by the documented rules
-    (Parameters' docstring, MODEL.md), or None when they are valid.  Independent of
+    (Parameters' docstring, docs/model.md), or None when they are valid.  Independent of
     the validator: Cholesky for positive definiteness, and the second-moment tensor
     S = tr(I)/2 - I (positive semidefinite iff the principal moments satisfy the
     triangle inequality) for realizability; a margin of 1e-9 around the inertia boundaries is

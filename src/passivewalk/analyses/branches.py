@@ -22,7 +22,7 @@ The walker's non-smooth boundaries (:func:`walker_boundaries`):
                      parallel legs the walker has one rolling degree of freedom;
                      its potential is smallest at the upright posture iff the
                      centre of mass (height Zcm above the contact point of the
-                     standing leg, MODEL.md's body origin) lies below the centre of
+                     standing leg, the body origin of docs/model.md) lies below the centre of
                      curvature of the foot's profile in the sagittal plane.  For a
                      torus foot (tube circle of radius R1 centred at height
                      R1 + R2, tube radius R2) the sagittal profile is a circle of

@@ -1,7 +1,7 @@
 """Continuous trajectories of several steps: for Fig. 2 and the animation.
 
 The step map works in a mirrored labelling (the stance leg is always "A", a
-left leg; MODEL.md).  :func:`simulate_gait` runs a few steps from a state and
+left leg; docs/model.md).  :func:`simulate_gait` runs a few steps from a state and
 returns the motion of the *real* walker: every other step is un-mirrored
 (y -> -y, so heading phi and bank psi change sign; pitch angles and heights do
 not), and the steps are placed one after the other in the slope frame (the

@@ -1,6 +1,6 @@
 """Ground reaction on the stance foot and heelstrike impulse, and their friction ratios.
 
-Contact force (MODEL.md "Contact forces").  The only external forces are
+Contact force (docs/model.md, "Contact loads and friction").  The only external forces are
 gravity and the ground's force F at the stance contact (no contact torque), so
 Newton's law for the whole walker (two legs of mass 1) gives
 

@@ -5,7 +5,7 @@ Run from the repository root (``scripts/derive_equations.py`` calls ``main``)::
     python scripts/derive_equations.py            # rewrite src/passivewalk/model/_generated.py
     python scripts/derive_equations.py --check    # exit 1 if the committed file differs
 
-Model and conventions: ``../shared/MODEL.md`` (restated in the README).  Every
+Model and conventions: ``docs/model.md``.  Every
 quantity is non-dimensional (leg mass 1, leg length 1, g = 1).
 
 Derivation (Kane's method in matrix form)

@@ -1,7 +1,7 @@
 """Compiled stance-phase dynamics: right-hand side, variational equations, contact force.
 
 State x, shape (8,): [phi, psi, theta_st, theta_sw, dphi, dpsi, dtheta_st,
-dtheta_sw] (MODEL.md order, non-dimensional).  Parameters p: float64 (13,) in
+dtheta_sw] (docs/model.md order, non-dimensional).  Parameters p: float64 (13,) in
 ``PARAM_NAMES`` order (``Parameters.as_array()``).
 
 Every function here is numba-compiled with ``cache=True`` (the cache lives in

@@ -1,6 +1,6 @@
 """Heelstrike, leg swap and mirror (compiled).
 
-Heelstrike (MODEL.md): the configuration is continuous; the post-impact
+Heelstrike (docs/model.md): the configuration is continuous; the post-impact
 speeds, with the old swing foot B now rolling without slip, satisfy four
 linear momentum balances -- the whole system's angular momentum about the new
 contact point (3) and the old stance leg's angular momentum about the hinge

@@ -33,7 +33,7 @@ class Parameters:
 
     alpha : slope angle (rad), walker goes downhill in +x.
     W : hip width (distance between the legs' hip points along the hinge).
-    R1, R2 : toroidal foot (MODEL.md): radius of the tube-centre circle (in the
+    R1, R2 : toroidal foot (docs/model.md): radius of the tube-centre circle (in the
         leg's x-z plane, centred at body point (0, 0, R1 + R2)) and tube radius.
         Allowed: R1 >= 0, R2 >= 0, R1 + R2 < 1.  R2 = 0 is the paper's disc foot,
         R1 = 0 a sphere foot of radius R2, R1 = R2 = 0 a point foot.

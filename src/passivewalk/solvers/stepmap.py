@@ -2,7 +2,7 @@
 
 P takes the state just after a heelstrike (swing foot on the ground, moving
 up) to the state just after the next heelstrike, relabelled and mirrored so
-that the stance leg is again the left leg (MODEL.md).  State order:
+that the stance leg is again the left leg (docs/model.md).  State order:
 [phi, psi, theta_st, theta_sw, dphi, dpsi, dtheta_st, dtheta_sw].
 
 Failures are statuses, never exceptions: see ``STATUS_NAMES``.  The compiled
@@ -381,7 +381,7 @@ def _as_state(x) -> np.ndarray:
 
 
 class Walker:
-    """The 3D walker of MODEL.md with given parameters: the step-map interface.
+    """The 3D walker of docs/model.md with given parameters: the step-map interface.
 
     Every solver (fixed point, continuation, basins) uses only ``step``,
     ``step_jacobian``, ``step_many`` and ``params``/``options``.

@@ -3,7 +3,7 @@
 - the ground force by Newton's law for the whole walker, F = sum m (a_G - g), with
   the absolute accelerations from central differences (in time) of the generated
   centre-of-mass velocities, at several states of a step (disc, torus, sphere feet);
-  the shortcut MODEL.md warns of (second differences of contact-relative
+  the shortcut docs/model.md warns of (second differences of contact-relative
   positions) gets the tangential force wrong;
 - the located least normal force and largest friction ratio against a brute-force
   sampling (20,000 points) of a fine re-integration by scipy's DOP853.

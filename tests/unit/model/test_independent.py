@@ -3,7 +3,7 @@
 Nothing here reuses the code path it checks:
 
 - the kinematics (rotations, body points, velocities) are written again below
-  in plain numpy from MODEL.md, with angular velocities from complex-step
+  in plain numpy from docs/model.md, with angular velocities from complex-step
   derivatives of the rotation matrices and no rolling-constraint algebra from
   the derivation;
 - the ground force is Newton's law for the whole walker, F = sum m (a_G - g),
@@ -54,7 +54,7 @@ def _par(p):
 
 
 def kinematics(q, p):
-    """Rotations and body points of MODEL.md, relative to the stance contact point.
+    """Rotations and body points of docs/model.md, relative to the stance contact point.
 
     Returns (R_A, R_B, C, G_A, G_B, P_B): C is the vector from the contact point
     to the centre of the stance foot's circle (R2 n + R1 u), P_B the lowest point
@@ -95,7 +95,7 @@ def _ang_vel(R, Rdot):
 def cm_velocities(x, p):
     """Absolute velocities (world axes) of the two legs' centres of mass at state x.
 
-    The contact material point is at rest (rolling, MODEL.md), so the stance
+    The contact material point is at rest (rolling, docs/model.md), so the stance
     foot's circle centre moves with v_C = w_A x C, and every point rigidly
     attached moves with v_C + w x (r - C).  Angular velocities from complex-step
     time derivatives of the rotation matrices (q' = the rates in x).
@@ -185,7 +185,7 @@ def step(walker, preset):
 
 
 def test_independent_kinematics_match_generated_points(walker, step):
-    """The independent kinematics are MODEL.md's: same points and velocities as the
+    """The independent kinematics are docs/model.md's: same points and velocities as the
     generated code (so a disagreement below is in the forces, not in conventions)."""
     p = walker._p
     _, _, sol = step
@@ -237,7 +237,7 @@ def test_contact_force_from_time_differences_of_the_trajectory(walker, step):
 
 
 def test_contact_relative_second_differences_are_not_the_force(walker, step):
-    """MODEL.md: contact-relative positions are not absolute (the contact moves as the
+    """docs/model.md: contact-relative positions are not absolute (the contact moves as the
     disc rolls).  Their second differences give the wrong tangential force -- this
     checks that the reference above really measures something the shortcut misses."""
     p = walker._p
