@@ -1,9 +1,11 @@
-"""The README's quoted physical numbers are what the commands it names print.
+"""The physical numbers the README and docs/ quote are what the commands they name print.
 
 Each claim is recomputed here from the documented command (run in-process through
-the CLI or its front door) and compared at the digits the README prints: the
+the CLI or its front door) and compared at the digits the text prints: the
 reproduction table (verbatim but for the residual, rounding noise), the eigenvalue
-moduli of the paper's gait, the friction it needs, and the foot-shape table.
+moduli of the paper's gait, the friction it needs, and the foot-shape table (README);
+the located and the sampled least normal force (docs/numerics.md) and the paper's
+tensor's triangle excess (docs/model.md).
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ from passivewalk.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
+NUMERICS = (ROOT / "docs" / "numerics.md").read_text(encoding="utf-8")
+MODEL = (ROOT / "docs" / "model.md").read_text(encoding="utf-8")
 
 
 def _run(capsys, *argv) -> str:
@@ -88,3 +92,20 @@ def test_foot_shape_table(capsys, label):
     assert float(clear) == round(d["min_clearance"], 7)
     assert float(mu) == round(d["friction_required"], 5)
     assert stable == ("yes" if d["stable"] else "no")
+
+
+def test_least_normal_force_located_and_sampled(paper_json):
+    m = re.search(r"`min_normal_force` ([0-9.]+) and\s+`min_normal_force_at_steps` ([0-9]+\.[0-9]+)", NUMERICS)
+    assert m, "normal-force sentence not found in docs/numerics.md"
+    assert float(m.group(1)) == round(paper_json["min_normal_force"], 7)
+    assert float(m.group(2)) == round(paper_json["min_normal_force_at_steps"], 7)
+
+
+def test_triangle_excess_of_the_paper_tensor():
+    """docs/model.md's excess, recomputed from the principal moments (not the warning's text)."""
+    from passivewalk import get_preset
+    m = re.search(r"I3 ≤ I1 \+ I2, by ([0-9.]+e-[0-9]+)", MODEL)
+    assert m, "triangle sentence not found in docs/model.md"
+    eig = np.linalg.eigvalsh(get_preset("coleman2001").params.inertia_tensor())
+    excess = eig[2] - eig[0] - eig[1]
+    assert float(m.group(1)) == float(f"{excess:.1e}")
