@@ -1,7 +1,7 @@
 """The user docs (README.md, docs/*.md) stand on their own in a clone.
 
 * Nothing tracked cites the conventions file outside the repository: the
-  conventions are docs/model.md (a clone has no ``../shared``).
+  conventions are docs/model.md (a clone has no shared folder beside it).
 * docs/index.md lists every page of docs/, one line each, and every relative
   link in the docs points at a file that exists.
 * No user doc tells history ("before this session", ...): history is in git.
