@@ -109,3 +109,18 @@ def test_triangle_excess_of_the_paper_tensor():
     eig = np.linalg.eigvalsh(get_preset("coleman2001").params.inertia_tensor())
     excess = eig[2] - eig[0] - eig[1]
     assert float(m.group(1)) == float(f"{excess:.1e}")
+
+
+def test_printed_fixed_point_maps_to_itself():
+    """docs/model.md: one step from the paper's printed q* lands within the stated distance."""
+    from passivewalk import Walker, get_preset
+    m = re.search(r"to within ([0-9.]+e-[0-9]+) in every component:\n\n```bash\npassivewalk step "
+                  r"--state (\S+)\n", MODEL)
+    assert m, "fixed-point sentence not found in docs/model.md"
+    pre = get_preset("coleman2001")
+    x = np.array([float(v) for v in m.group(2).split(",")])
+    assert np.allclose(x, pre.state)                       # the printed q*, as the preset has it
+    r = Walker(pre.params).step(x)
+    assert r.status == "ok", r.reason
+    dist = float(np.max(np.abs(np.asarray(r.state) - x)))
+    assert float(m.group(1)) == float(f"{dist:.1e}")
