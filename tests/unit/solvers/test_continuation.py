@@ -8,6 +8,7 @@ on the upper branch.
 
 import dataclasses
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -304,3 +305,88 @@ def test_reuse_jacobian_saves_one_jacobian_per_step_and_reaches_the_same_gait():
                                atol=1e-11)
     np.testing.assert_allclose(reused.fixed_point.jacobian, plain.fixed_point.jacobian,
                                rtol=0, atol=1e-10)
+
+
+# --- the predictors and the causes of an end --------------------------------------
+
+def test_tangent_predictor_follows_the_same_branch():
+    """Both predictors reach the target gait x0^3 - x0 = -1 on the monotone branch;
+    the tangent one guards the corrector distance from its first step on."""
+    model, x0 = _monotone()
+    P0 = get_preset("coleman2001").params
+    p0, p1 = P0.replace(alpha=0.01), P0.replace(alpha=0.09)
+    sec = continue_gait(model, p0, x0, p1)
+    tan = continue_gait(model, p0, x0, p1, predictor="tangent")
+    assert sec.success and tan.success and tan.cause == "" and tan.attempts >= tan.steps
+    x = tan.fixed_point.state[0]
+    assert x ** 3 - x == pytest.approx(-1, abs=1e-9)
+    np.testing.assert_allclose(tan.fixed_point.state, sec.fixed_point.state, atol=1e-10)
+    with pytest.raises(ValueError, match="predictor"):
+        continue_gait(model, p0, x0, p1, predictor="linear")
+
+
+def test_tangent_prediction_error_is_second_order():
+    """From the exact gait at c, the prediction at c + h against the exact gait there
+    (brentq on x^3 - x = c): the error falls ~4x when h halves; a failing step map
+    gives None."""
+    from passivewalk.solvers.continuation import tangent_prediction
+    Toy = toy(-10, -1)
+    P0 = get_preset("coleman2001").params
+    alpha0 = 0.03
+    c_of = lambda a: -10 + 9 * (a - 0.01) / 0.08            # noqa: E731  (toy's c(alpha))
+    root = lambda c: brentq(lambda x: x ** 3 - x - c, -10, -0.58)   # noqa: E731
+    p_from = P0.replace(alpha=alpha0)
+    x = np.zeros(8)
+    x[0] = root(c_of(alpha0))
+    J = Toy(p_from).step_jacobian(x).jacobian
+    errs = []
+    for h in (0.004, 0.002, 0.001):
+        dp = P0.replace(alpha=alpha0 + h).as_array() - p_from.as_array()
+        g = tangent_prediction(Toy, x, J, p_from.as_array(), dp)
+        errs.append(abs(g[0] - root(c_of(alpha0 + h))))
+        np.testing.assert_allclose(g[1:], 0.0, atol=1e-12)
+    assert 3.0 < errs[0] / errs[1] < 5.0 and 3.0 < errs[1] / errs[2] < 5.0
+
+    class Falls:
+        def __init__(self, params):
+            pass
+
+        def step(self, x, *, ground_tol=None):
+            return SimpleNamespace(success=False, state=np.full(8, np.nan))
+    assert tangent_prediction(Falls, x, J, p_from.as_array(), dp) is None
+
+
+def test_ds_max_sets_the_first_step():
+    model, x0 = _monotone()
+    P0 = get_preset("coleman2001").params
+    res = continue_gait(model, P0.replace(alpha=0.01), x0, P0.replace(alpha=0.09),
+                        ds_max=0.25, predictor="tangent")
+    s = [p[0] for p in res.path]
+    assert res.success and s[1] == 0.25 and max(np.diff(s)) <= 0.25
+
+
+def test_the_cause_of_each_end():
+    P0 = get_preset("coleman2001").params
+    p0, p1 = P0.replace(alpha=0.01), P0.replace(alpha=0.09)
+    crossing = continue_gait(_toy_map(_crossing_map, _crossing_jacobian), p0, np.zeros(8), p1,
+                             max_rel_step=0.1)
+    assert crossing.cause == "fold"
+    model, x0 = _monotone()
+    limit = continue_gait(model, p0, x0, p1, max_steps=5)
+    assert (limit.cause, limit.attempts) == ("step_limit", 5)
+
+    def P(x, c):
+        y = 0.5 * x.copy()
+        y[0] = x[0] - 0.2 * (x[0] - (1.0 if c >= 0.5 else -1.0))
+        return y
+
+    def dP(x, c):
+        J = 0.5 * np.eye(8)
+        J[0, 0] = 0.8
+        return J
+    x0 = np.zeros(8)
+    x0[0] = -1.0
+    for predictor in ("secant", "tangent"):
+        jump = continue_gait(_toy_map(P, dP), p0, x0, p1, max_rel_step=0.1, predictor=predictor)
+        assert jump.cause == "branch_jump" and jump.s_reached < 0.5, (predictor, jump.reason)
+        assert "possible branch jump" in jump.reason

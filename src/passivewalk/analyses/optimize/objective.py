@@ -10,7 +10,7 @@ out).  Constraints (each recorded with its value, "g >= 0" form in brackets):
   already-evaluated gait on the start's branch (an *anchor*, nearest in the
   unit cube) along the straight segment in parameter space to the candidate, in
   adaptive substeps of at most ``path_step`` (unit-cube max norm) with a
-  tangent predictor; each corrector must land within half the predicted
+  tangent predictor (``solvers.continuation.continue_gait``); each corrector must land within half the predicted
   increment of its prediction (``branch_jump``), and det(J - I) must keep its sign (a real eigenvalue
   crossing +1: a fold or branch point, ``fold``);
 * swing-foot clearance >= ``min_clearance`` (clearance - min);
@@ -45,6 +45,7 @@ import numpy as np
 
 from passivewalk.model.parameters import (PARAM_NAMES, ParameterError, ParameterWarning,
                                           Parameters, get_preset)
+from passivewalk.solvers.continuation import continue_gait
 from passivewalk.solvers.fixedpoint import FixedPointResult, find_fixed_point
 from passivewalk.solvers.stepmap import Options, Walker
 from passivewalk.analyses.optimize.space import SearchSpace
@@ -232,110 +233,48 @@ class Evaluator:
         return find_fixed_point(Walker(params, self.problem.options), guess,
                                 tol=self.problem.newton_tol, max_iter=12)
 
-    def _tangent_guess(self, x, jac, p_from, dp):
-        """First-order prediction of the gait at p_from + dp from the gait x (Jacobian
-        jac) at p_from: x - (J - I)^-1 dP/dp dp, dP/dp dp by a forward difference of
-        the step map along dp (change 1e-6 in the largest component).  None if it fails."""
-        size = float(np.max(np.abs(dp)))
-        if size == 0.0:
-            return x.copy()
-        e = min(1.0, 1e-6 / size)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ParameterWarning)
-                pe = Parameters.from_array(p_from + e * dp)
-        except ParameterError:
-            return None
-        r = Walker(pe, self.problem.options).step(x, ground_tol=np.inf)
-        if not r.success:
-            return None
-        try:
-            dx = np.linalg.solve(jac - np.eye(8), -(r.state - x) / e)
-        except np.linalg.LinAlgError:
-            return None
-        return x + dx
-
     def _path(self, u: np.ndarray, anchor: Anchor, p_end: np.ndarray):
         """Follow the branch from ``anchor`` to ``u``; returns (fp, params, status, reason, n).
 
-        Natural-parameter continuation along the straight segment in the 13
-        parameters, p(s) = anchor.p + s (p(u) - anchor.p), s in [0, 1] (valid
-        inertia tensors form a convex set, so every point of it is valid when
-        the ends are), with a tangent predictor (``_tangent_guess``): steps of at
-        most ``path_step`` in unit-cube distance, growing 1.5x after a success,
-        halved after a failure; the path is lost when a step below 1/8 of the
-        first fails.  Branch check at every step: the corrector must land within
-        half the predicted increment (+1e-8) of the prediction, which a gait on
-        the same branch does for small steps (the predictor's error is second
-        order); det(J - I) must keep its sign.
+        :func:`~passivewalk.solvers.continuation.continue_gait` along the straight
+        segment in the 13 parameters, p(s) = anchor.p + s (p(u) - anchor.p), s in
+        [0, 1] (valid inertia tensors form a convex set, so every point of it is
+        valid when the ends are), from the anchor's gait (not solved again), with
+        the tangent predictor: steps of at most ``path_step`` in unit-cube
+        distance, growing 1.5x after a success, halved after a failure; the path
+        is lost when a step below 1/8 of the first fails, or after 4 / (first
+        step) + 20 attempts.  Branch checks at every step: the corrector must land
+        within half the predicted increment (+1e-8) of the prediction, which a
+        gait on the same branch does for small steps (the predictor's error is
+        second order); det(J - I) must keep its sign.  n: attempted steps.
         """
         pr = self.problem
         dist = float(np.max(np.abs(u - anchor.u)))
-        if dist == 0.0:           # the anchor itself: one Newton solve from its state
-            params = _parameters(p_end)
+        params = _parameters(p_end)
+        if dist == 0.0 or np.array_equal(p_end, anchor.p):
+            # the anchor itself: one Newton solve from its state
             fp = self._solve(params, anchor.state)
             if fp.success and fp.residual <= pr.residual_tol:
                 return fp, params, "ok", "", 1
             return fp, params, "no_gait", f"no gait at an anchor's own point: {fp.reason}", 1
         ds_max = min(1.0, pr.path_step / dist)
-        ds, ds_min = ds_max, ds_max / 8
-        s, x, jac, p_s = 0.0, anchor.state, anchor.jacobian, anchor.p
-        det_prev = anchor.det_sign
-        fp = params = None
-        n = 0
-        status, reason = "no_gait", ""
-        for _attempt in range(int(4 / ds_max) + 20):
-            if s >= 1.0:
-                return fp, params, "ok", "", n
-            s_try = min(1.0, s + ds)
-            p_try = anchor.p + (p_end - anchor.p) * s_try
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", ParameterWarning)
-                    params_try = Parameters.from_array(p_try)
-            except ParameterError as exc:
-                return None, None, "invalid_params", (
-                    f"invalid parameters on the path at s={s_try:.3g}: {exc}"), n
-            guess = self._tangent_guess(x, jac, p_s, p_try - p_s)
-            n += 1
-            if guess is None:
-                status, reason = "no_gait", (
-                    f"tangent prediction failed at s={s_try:.3g} on the path from "
-                    f"evaluation {anchor.evaluation}")
-                ok = False
-            else:
-                fp_try = self._solve(params_try, guess)
-                ok = fp_try.success and fp_try.residual <= pr.residual_tol
-                if not ok:
-                    status, reason = "no_gait", (
-                        f"no gait at s={s_try:.3g} on the path from evaluation "
-                        f"{anchor.evaluation}: {fp_try.reason}")
-            if ok:
-                moved = float(np.max(np.abs(fp_try.state - guess)))
-                predicted = float(np.max(np.abs(guess - x)))
-                if moved > 0.5 * predicted + 1e-8:
-                    ok = False
-                    status, reason = "branch_jump", (
-                        f"corrector moved {moved:.3g} from the tangent prediction (predicted "
-                        f"increment {predicted:.3g}) at s={s_try:.3g}: possibly another branch")
-            if ok:
-                ds_sign = _det_sign(fp_try)
-                if ds_sign != det_prev:
-                    return fp_try, params_try, "fold", (
-                        f"det(J - I) changed sign at s={s_try:.3g} on the path from evaluation "
-                        f"{anchor.evaluation}: a real eigenvalue crossed +1 (fold or branch "
-                        "point)"), n
-                det_prev = ds_sign
-                s, fp, params = s_try, fp_try, params_try
-                x, jac, p_s = fp.state, fp.jacobian, p_try
-                ds = min(1.5 * ds, ds_max)
-                continue
-            ds *= 0.5
-            if ds < ds_min:
-                return None, params_try, status, reason, n
-        if s >= 1.0:
-            return fp, params, "ok", "", n
-        return fp, params, "no_gait", f"path step limit reached at s={s:.3g}", n
+        start = FixedPointResult(anchor.state, float("nan"), anchor.jacobian, None, 0.0, 0,
+                                 "ok", f"evaluation {anchor.evaluation}'s gait")
+        cont = continue_gait(lambda q: Walker(q, pr.options), _parameters(anchor.p),
+                             anchor.state, params, start=start, predictor="tangent",
+                             ds_max=ds_max, min_ds=ds_max / 8,
+                             max_steps=int(4 / ds_max) + 20, tol=pr.newton_tol, max_iter=12)
+        if cont.success:
+            fp = cont.fixed_point
+            if fp.residual <= pr.residual_tol:
+                return fp, params, "ok", "", cont.attempts
+            return None, params, "no_gait", (
+                f"residual {fp.residual:.3g} above {pr.residual_tol:g} at the end of the "
+                f"path from evaluation {anchor.evaluation}"), cont.attempts
+        status = cont.cause if cont.cause in ("fold", "branch_jump", "invalid_params") \
+            else "no_gait"
+        return None, None, status, (f"on the path from evaluation {anchor.evaluation}: "
+                                    f"{cont.reason}"), cont.attempts
 
     def _record(self, u, p_arr) -> dict:
         pr = self.problem
