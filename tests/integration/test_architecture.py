@@ -6,8 +6,9 @@ infrastructure (``infra``) 0, ``model`` 1,
 CLI (``cli``, ``__main__``) 7.  The package's ``__init__`` is the public facade
 over model, solvers and analyses: as an import target it has rank 3, and its
 own imports are not checked.  Imports are read statically
-(:mod:`passivewalk.infra.fingerprint`), function-local ones included; cycles are
-looked for among the module-level imports (the ones that run on import).
+(:mod:`passivewalk.infra.fingerprint`), function-local ones included, for both
+checks: a cycle through a function-local import is still two modules that need
+each other (the code of one belongs in the other or below both).
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ def upward_imports() -> list[str]:
 
 
 def cycles() -> list[list[str]]:
-    graph = {m: sorted(imports_of(m, lazy=False)) for m in _modules()}
+    graph = {m: sorted(imports_of(m, lazy=True)) for m in _modules()}
     found, state, stack = [], {}, []
 
     def visit(m):
@@ -88,20 +89,28 @@ def test_no_circular_import():
 
 
 def test_the_checks_can_fail(tmp_path, monkeypatch):
-    """An upward import and a cycle, planted in a copy of two modules, are found."""
+    """An upward import and two cycles (one through a function-local import), planted
+    in a copy of four modules, are found."""
     import shutil
     import passivewalk.infra.fingerprint as F
     root = tmp_path / "passivewalk"
     shutil.copytree(PACKAGE_ROOT, root, ignore=shutil.ignore_patterns("__pycache__"))
     (root / "model" / "names.py").write_text("from passivewalk.jobs import grid\n")
     (root / "jobs" / "grid.py").write_text("import passivewalk.model.names\n")
+    # a cycle through an import inside a function, within one layer
+    (root / "solvers" / "reference.py").write_text("import passivewalk.solvers.options\n")
+    (root / "solvers" / "options.py").write_text(
+        "def f():\n    if True:\n        from passivewalk.solvers import reference\n")
     monkeypatch.setattr(F, "PACKAGE_ROOT", root)
     monkeypatch.setattr(F.module_path, "__defaults__", (root,))
     monkeypatch.setattr(F.imports_of, "__defaults__", (root,))
     monkeypatch.setitem(globals(), "PACKAGE_ROOT", root)
     assert "passivewalk.model.names (rank 1) imports passivewalk.jobs.grid (rank 6)" \
         in upward_imports()
-    assert any(c[0] == c[-1] and "passivewalk.model.names" in c for c in cycles())
+    found = cycles()
+    assert any(c[0] == c[-1] and "passivewalk.model.names" in c for c in found)
+    assert any(set(c) == {"passivewalk.solvers.reference", "passivewalk.solvers.options"}
+               for c in found)
 
 
 @pytest.mark.parametrize("module, expected, absent", [

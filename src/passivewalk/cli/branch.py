@@ -9,6 +9,8 @@ import json
 import math
 import sys
 
+from passivewalk.cli.args import UsageError, add_model_args, changes as parse_changes
+
 __all__ = ["register", "cmd_branch", "jsonable"]
 
 
@@ -23,7 +25,8 @@ def jsonable(obj):
     return obj
 
 
-def register(sub, add_model_args) -> None:
+def register(sub) -> None:
+    """Add the ``branch`` subcommand to the subparsers ``sub``."""
     p = sub.add_parser("branch", help="follow the gait along one parameter (both directions, "
                                       "through folds) and locate where and how stability is lost")
     add_model_args(p)
@@ -43,7 +46,6 @@ def register(sub, add_model_args) -> None:
 
 def cmd_branch(args) -> int:
     from passivewalk.analyses.branches import walker_branch
-    from passivewalk.cli.main import UsageError, _changes
     from passivewalk.model.parameters import PARAM_NAMES, get_preset
     from passivewalk.solvers.branch import BranchSettings
     from passivewalk.solvers.stepmap import Options
@@ -53,7 +55,7 @@ def cmd_branch(args) -> int:
                          f"{', '.join(PARAM_NAMES)}")
     if args.max_points < 1:
         raise UsageError("--max-points must be >= 1")
-    changes = _changes(args.set)
+    changes = parse_changes(args.set)
     try:
         options = Options(rtol=args.rtol, atol=args.atol, allow_scuff=True)
     except ValueError as exc:

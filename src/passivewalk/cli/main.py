@@ -17,31 +17,14 @@ import numpy as np
 from passivewalk import __version__
 from passivewalk.analyses.gait import gait_to_dict, solve_gait
 from passivewalk.model.names import STATE_NAMES
-from passivewalk.model.parameters import (PARAM_NAMES, ParameterError, ParameterWarning, get_preset,
-                                          parse_assignment)
+from passivewalk.model.parameters import ParameterError, ParameterWarning, get_preset
 from passivewalk.presentation.cli_format import reproduction_table
-from passivewalk.solvers.stepmap import Options, Walker
+from passivewalk.solvers.stepmap import Walker
+from passivewalk.cli.args import Parser, UsageError, add_model_args, changes, options
 
 # Imported inside the commands that need them, to keep `passivewalk --help` and the
 # numeric commands quick: matplotlib (figures, animation), pandas (basin slices)
 # and the benchmark's scipy baseline.
-
-
-class UsageError(Exception):
-    """Bad command-line input: reported in one line, exit status 2."""
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, no usage dump
-        raise UsageError(message)
-
-
-def _changes(sets: list[str]) -> dict[str, float]:
-    out = {}
-    for text in sets or []:
-        name, value = parse_assignment(text)
-        out[name] = value
-    return out
 
 
 def _parse_state(text: str) -> np.ndarray:
@@ -58,24 +41,8 @@ def _parse_state(text: str) -> np.ndarray:
     return x
 
 
-def _options(args):
-    try:
-        return Options(rtol=args.rtol, atol=args.atol)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
-
-
-def _add_model_args(p, state=False):
-    p.add_argument("--preset", default="coleman2001", help="published gait to start from")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help=f"change a parameter (repeatable); names: {', '.join(PARAM_NAMES)}")
-    p.add_argument("--rtol", type=float, default=1e-12, help="integration rtol (default 1e-12)")
-    p.add_argument("--atol", type=float, default=1e-12, help="integration atol (default 1e-12)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-
-
 def cmd_fixed_point(args) -> int:
-    sol = solve_gait(args.preset, _changes(args.set), options=_options(args),
+    sol = solve_gait(args.preset, changes(args.set), options=options(args),
                      jacobian=args.jacobian, fd_step=args.fd_step, metrics=True,
                      progress=(lambda s: print(f"continuation s={s:.3f}", file=sys.stderr))
                      if args.progress else None)
@@ -104,9 +71,9 @@ def cmd_step(args) -> int:
     pre = get_preset(args.preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
-        params = pre.params.replace(**_changes(args.set))
+        params = pre.params.replace(**changes(args.set))
     x = _parse_state(args.state) if args.state else np.array(pre.state)
-    r = Walker(params, _options(args)).step(x)
+    r = Walker(params, options(args)).step(x)
     d = {
         "state": [float(v) if np.isfinite(v) else None for v in r.state],
         "period": r.period if np.isfinite(r.period) else None,
@@ -152,11 +119,11 @@ def _gait_params_state(args):
     pre = get_preset(args.preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
-        params = pre.params.replace(**_changes(args.set))
+        params = pre.params.replace(**changes(args.set))
     if getattr(args, "state", None):
         return params, _parse_state(args.state), None
     print("solving the gait ...", file=sys.stderr, flush=True)
-    sol = solve_gait(args.preset, _changes(args.set), options=_options(args))
+    sol = solve_gait(args.preset, changes(args.set), options=options(args))
     if not sol.fixed_point.success or sol.status != "ok":
         raise UsageError(f"no gait at these parameters: {sol.reason}")
     return params, sol.fixed_point.state, sol.fixed_point
@@ -168,7 +135,7 @@ def cmd_plot_gait(args) -> int:
     if args.steps < 1:
         raise UsageError("--steps must be >= 1")
     params, x0, fp = _gait_params_state(args)
-    opts = _options(args)
+    opts = options(args)
     traj = simulate_gait(params, x0, args.steps, options=opts)
     formats = [f for f in args.format.split(",") if f]
     title = f"{args.preset}" + (f" ({', '.join(args.set)})" if args.set else "")
@@ -211,7 +178,7 @@ def cmd_basin_slice(args) -> int:
     params, x_star, fp = _gait_params_state(args)
     try:
         res = slice_grid(x_star, params, args.a, range_a, args.n_a, args.b, range_b, args.n_b,
-                         n_steps=args.steps, conv_tol=args.conv_tol, options=_options(args),
+                         n_steps=args.steps, conv_tol=args.conv_tol, options=options(args),
                          threads=args.threads, progress=not args.quiet)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
@@ -236,11 +203,11 @@ def cmd_basin_slice(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = _Parser(prog="passivewalk",
+    ap = Parser(prog="passivewalk",
                  description="Stability of passive-dynamic walkers: the 3D walker of "
                              "Coleman, Garcia, Mombaur & Ruina (2001).")
     ap.add_argument("--version", action="version", version=f"passivewalk {__version__}")
-    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     p = sub.add_parser("reproduce", help="the paper's q*, period, max|lambda| beside ours")
     p.add_argument("--preset", default="coleman2001")
@@ -248,7 +215,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("fixed-point", help="find a periodic gait and its eigenvalues")
-    _add_model_args(p)
+    add_model_args(p)
     p.add_argument("--jacobian", choices=("exact", "fd"), default="exact",
                    help="exact (variational equations, default) or fd (central differences)")
     p.add_argument("--fd-step", type=float, default=1e-5, help="central-difference step")
@@ -256,7 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_fixed_point)
 
     p = sub.add_parser("step", help="simulate one step from a post-heelstrike state")
-    _add_model_args(p)
+    add_model_args(p)
     p.add_argument("--state", help="q1,...,q8 (default: the preset's printed q*)")
     p.set_defaults(func=cmd_step)
 
@@ -269,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plot-gait", help="the paper's Fig. 2 for a gait (and its eigenvalues, "
                                          "optionally an animation)")
-    _add_model_args(p)
+    add_model_args(p)
     p.add_argument("--state", help="start from this post-heelstrike state instead of the "
                                    "solved gait (q1,...,q8)")
     p.add_argument("--steps", type=int, default=2, help="steps to plot (default 2)")
@@ -282,7 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("basin-slice", help="basin of attraction on a grid over two state "
                                            "coordinates (figure + CSV)")
-    _add_model_args(p)
+    add_model_args(p)
     names = "phi, psi, theta_st, dphi, dpsi, dtheta_st, dtheta_sw"
     p.add_argument("--a", default="psi", help=f"first coordinate ({names}; default psi)")
     p.add_argument("--range-a", default="-0.015,0.015", help="LO,HI perturbation of --a")
@@ -301,7 +268,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_basin_slice)
 
     from passivewalk.cli.branch import register as register_branch
-    register_branch(sub, _add_model_args)
+    register_branch(sub)
     from passivewalk.cli.optimize import add_optimize_parser
     add_optimize_parser(sub)
     return ap

@@ -312,20 +312,11 @@ def state_range(ds: DenseStance, *, n_sample: int = 8,
 
 
 def record_stance(walker, x, *, max_records: int | None = None):
-    """Run one step from x, recording the dense output.  Returns (StepResult, DenseStance)."""
-    from passivewalk.solvers.stepmap import N_STEP_INFO, _make_result, _step_core_dense
-
-    o = walker.options
-    m = (o.max_steps + 2) if max_records is None else max_records
-    x = np.ascontiguousarray(np.asarray(x, dtype=np.float64))
-    x_out = np.empty(N_STATE)
-    info = np.empty(N_STEP_INFO)
-    rt, ry = np.empty(m), np.empty((m, N_STATE))
-    rF = np.empty((m - 1, I.N_DENSE, N_STATE))
-    st, nrec = _step_core_dense(x, *walker._args(np.inf), x_out, info, rt, ry, rF,
-                                o.allow_scuff)
-    res = _make_result(st, x_out, info, o, None, np.inf)
-    ds = DenseStance(rt[:nrec].copy(), ry[:nrec].copy(), rF[:max(nrec - 1, 0)].copy(),
+    """Run one step from x, recording the dense output (``Walker.step`` with ``dense``).
+    Returns (StepResult, DenseStance)."""
+    m = (walker.options.max_steps + 2) if max_records is None else max_records
+    res = walker.step(np.asarray(x, dtype=np.float64), ground_tol=np.inf, record=m, dense=True)
+    ds = DenseStance(res.details["t"], res.details["x"], res.details["F"],
                      walker.params.as_array())
     return res, ds
 

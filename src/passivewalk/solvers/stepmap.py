@@ -6,9 +6,9 @@ that the stance leg is again the left leg (MODEL.md).  State order:
 [phi, psi, theta_st, theta_sw, dphi, dpsi, dtheta_st, dtheta_sw].
 
 Failures are statuses, never exceptions: see ``STATUS_NAMES``.  The compiled
-kernels (``_step_kernel`` behind ``_step_core``, ``_step_core_dense`` and
-``_step_jac_core``; ``step_batch``, ``iterate_batch``) take plain arrays;
-:class:`Walker` wraps them with parameters and options.
+kernels (``_step_kernel`` behind ``_step_core`` and ``_step_jac_core``;
+``step_batch``, ``iterate_batch``) take plain arrays; :class:`Walker` wraps them
+with parameters and options.
 """
 
 from __future__ import annotations
@@ -120,13 +120,6 @@ def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, 
     # run-time values, not literals: the one compiled signature of ``_step_kernel`` serves
     return _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
                         info, rec_t, rec_y, rec_F, np.int64(0), np.bool_(True), allow_scuff)
-
-
-def _step_core_dense(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, info,
-                     rec_t, rec_y, rec_F, allow_scuff):
-    """``_step_core`` that also records the dense output (``integrator.stance``'s rec_F)."""
-    return _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out,
-                        _NO_JAC, info, rec_t, rec_y, rec_F, 0, True, allow_scuff)
 
 
 def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
@@ -397,20 +390,26 @@ class Walker:
         return (self._p, o.rtol, o.atol, o.t_max, o.max_steps, o.hip_min,
                 o.ground_tol if ground_tol is None else ground_tol)
 
-    def step(self, x, *, ground_tol: float | None = None, record: int = 0) -> StepResult:
+    def step(self, x, *, ground_tol: float | None = None, record: int = 0,
+             dense: bool = False) -> StepResult:
         """One step map from post-heelstrike state x (8,).  ``record`` > 0 keeps up to
-        that many accepted integrator states in ``details['t']``, ``details['x']``."""
+        that many accepted integrator states in ``details['t']``, ``details['x']``;
+        with ``dense`` also the dense-output coefficients of the steps between them
+        in ``details['F']`` (n - 1, 7, 8) (``integrator.dense_eval``)."""
         x = _as_state(x)
         x_out = np.empty(N_STATE)
         info = np.empty(N_STEP_INFO)
         rt = np.empty(record)
         ry = np.empty((record, N_STATE))
+        rF = np.empty((max(record - 1, 0), I.N_DENSE, N_STATE)) if dense else _NO_DENSE
         st, nrec = _step_kernel(x, *self._args(ground_tol), x_out, _NO_JAC, info, rt, ry,
-                                _NO_DENSE, 0, True, self.options.allow_scuff)
+                                rF, 0, True, self.options.allow_scuff)
         res = _make_result(st, x_out, info, self.options, None, ground_tol)
         if record:
             res.details["t"] = rt[:nrec].copy()
             res.details["x"] = ry[:nrec].copy()
+            if dense:
+                res.details["F"] = rF[:max(nrec - 1, 0)].copy()
         return res
 
     def step_jacobian(self, x, *, ground_tol: float | None = None) -> StepResult:

@@ -77,6 +77,27 @@ FAILURES = [
 ]
 
 
+def test_dense_recording_is_the_same_step(walker, preset, p):
+    """``step(record=m, dense=True)``: the same step as without recording, and each
+    recorded step's dense interpolant ends at the next recorded state (s = 1) and starts
+    at its own (s = 0); the last state is the polished heelstrike, which the last
+    interpolant meets to the integration tolerance only."""
+    from passivewalk.solvers import integrator as I
+    x = np.array(preset.state)
+    plain = walker.step(x)
+    r = walker.step(x, record=400, dense=True)
+    np.testing.assert_array_equal(r.state, plain.state)
+    t, X, F = r.details["t"], r.details["x"], r.details["F"]
+    assert len(t) == len(X) == len(F) + 1 > 20 and F.shape[1:] == (I.N_DENSE, 8)
+    out = np.empty(8)
+    for j in range(len(F)):
+        I.dense_eval(F[j], X[j], 0.0, out, 8)
+        np.testing.assert_allclose(out, X[j], rtol=0, atol=1e-14)
+        I.dense_eval(F[j], X[j], 1.0, out, 8)
+        np.testing.assert_allclose(out, X[j + 1], rtol=0, atol=1e-13 if j < len(F) - 1 else 1e-9)
+    assert "F" not in walker.step(x, record=400).details
+
+
 @pytest.mark.parametrize("index, delta, status, words", FAILURES)
 def test_failure_statuses(walker, preset, index, delta, status, words):
     x = np.array(preset.state)

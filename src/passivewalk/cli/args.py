@@ -1,0 +1,52 @@
+"""What the model commands share: ``--preset``/``--set``/tolerance arguments, their
+parsing into parameter changes and step-map options, and :class:`UsageError`
+(bad input: one line on stderr, exit status 2).  Used by cli/main.py and the
+command modules it registers (cli/branch.py), which import it, not each other.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from passivewalk.model.parameters import PARAM_NAMES, parse_assignment
+from passivewalk.solvers.options import Options
+
+__all__ = ["UsageError", "Parser", "changes", "options", "add_model_args"]
+
+
+class UsageError(Exception):
+    """Bad command-line input: reported in one line, exit status 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser that raises UsageError instead of printing its usage."""
+
+    def error(self, message):  # one line, no usage dump
+        raise UsageError(message)
+
+
+def changes(sets: list[str]) -> dict[str, float]:
+    """The ``--set NAME=VALUE`` texts as {name: value} (ParameterError for bad ones)."""
+    out = {}
+    for text in sets or []:
+        name, value = parse_assignment(text)
+        out[name] = value
+    return out
+
+
+def options(args) -> Options:
+    """Step-map options from ``--rtol``/``--atol`` (UsageError when invalid)."""
+    try:
+        return Options(rtol=args.rtol, atol=args.atol)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def add_model_args(p: argparse.ArgumentParser) -> None:
+    """Add ``--preset``, ``--set``, ``--rtol``, ``--atol`` and ``--json`` to ``p``."""
+    p.add_argument("--preset", default="coleman2001", help="published gait to start from")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help=f"change a parameter (repeatable); names: {', '.join(PARAM_NAMES)}")
+    p.add_argument("--rtol", type=float, default=1e-12, help="integration rtol (default 1e-12)")
+    p.add_argument("--atol", type=float, default=1e-12, help="integration atol (default 1e-12)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
