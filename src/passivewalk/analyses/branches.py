@@ -18,19 +18,9 @@ The walker's non-smooth boundaries (:func:`walker_boundaries`):
                      between the last gait and the failure.  The force is sampled
                      at every accepted integrator step and at heelstrike, so the
                      located value is where the *sampled* minimum vanishes.
-``static_stability`` Zcm - (R1 + R2) changes sign.  Standing on both feet with
-                     parallel legs the walker has one rolling degree of freedom;
-                     its potential is smallest at the upright posture iff the
-                     centre of mass (height Zcm above the contact point of the
-                     standing leg, MODEL.md's body origin) lies below the centre of
-                     curvature of the foot's profile in the sagittal plane.  For a
-                     torus foot (tube circle of radius R1 centred at height
-                     R1 + R2, tube radius R2) the sagittal profile is a circle of
-                     radius R1 + R2 about that centre, so the criterion is
-                     Zcm < R1 + R2 (disc feet, R2 = 0: Zcm < R1).  Laterally the two
-                     feet, W apart, support it.  R1 alone would be wrong for R2 > 0:
-                     the curvature centre is R1 + R2 above the ground.  Positive
-                     values: the walker cannot stand (the paper's toy, 0.3137 > 0.1236).
+``static_stability`` Zcm - (R1 + R2) changes sign (``model.statics.static_margin``,
+                     derived there): the walker becomes able to stand still.
+                     Positive values: it cannot (the paper's toy, 0.3137 > 0.1236).
 """
 
 from __future__ import annotations
@@ -42,13 +32,13 @@ import warnings
 import numpy as np
 
 from passivewalk.model.parameters import PARAM_NAMES, ParameterWarning, Parameters, get_preset
+from passivewalk.model.statics import static_margin
 from passivewalk.solvers.branch import (Boundary, BranchProblem, BranchResult, BranchSettings,
                                         continue_branch)
 from passivewalk.solvers.stepmap import Options, Walker
 
 __all__ = ["walker_problem", "walker_boundaries", "walker_branch", "run_branch",
-           "points_table", "events_table", "walker_boundary", "PARAM_BOUNDS",
-           "static_margin", "STATE_NAMES"]
+           "points_table", "events_table", "walker_boundary", "PARAM_BOUNDS", "STATE_NAMES"]
 
 #: Natural ends of a branch (the parameter's validity range): the branch ends
 #: there with an ``end`` event instead of a ``lost`` one.
@@ -57,16 +47,11 @@ PARAM_BOUNDS = {"alpha": (-1.5, 1.5), "W": (0.0, math.inf), "R1": (0.0, 0.999)}
 STATE_NAMES = ("phi", "psi", "theta_st", "theta_sw", "dphi", "dpsi", "dtheta_st", "dtheta_sw")
 
 
-def static_margin(params: Parameters) -> float:
-    """Zcm - (R1 + R2): > 0 the walker cannot stand still (see the module docstring)."""
-    return params.Zcm - (params.R1 + params.R2)
-
-
 def walker_boundaries(base: Parameters, name: str) -> tuple[Boundary, ...]:
     def static(pt):
         v = base.as_dict()
         v[name] = pt.p
-        return v["Zcm"] - (v["R1"] + v["R2"])
+        return static_margin(v)
 
     return (Boundary("grazing", lambda pt: pt.min_clearance),
             Boundary("liftoff", lambda pt: pt.min_normal_force, failure_status="stance_liftoff"),

@@ -34,7 +34,7 @@ def add_optimize_parser(sub) -> None:
     p.add_argument("--min-normal-force", type=float, default=1e-3,
                    help="least stance normal force (default 1e-3)")
     p.add_argument("--static-margin", type=float, default=0.0,
-                   help="least Zcm - R1 (default 0: the walker cannot stand)")
+                   help="least Zcm - (R1 + R2) (default 0: the walker cannot stand)")
     p.add_argument("--max-friction", type=float, default=None, metavar="MU",
                    help="largest friction coefficient the gait may need (friction_required, "
                         "located over the stance phase; default: unconstrained)")

@@ -111,6 +111,23 @@ def test_infeasible_candidates_are_rows():
     assert r2["on_branch"] and r2["fitness"] > r2["max_abs_eigenvalue"]
 
 
+def test_static_instability_counts_the_tube_radius():
+    """With R2 > 0 the walker can stand when Zcm < R1 + R2 (model.statics): a candidate
+    with R1 < Zcm < R1 + R2 is rejected before any gait is solved, with the margin
+    Zcm - (R1 + R2) in its record; one with Zcm > R1 + R2 passes the check."""
+    pr = make_problem(["R1", "Zcm"], {"R1": (0.0, 0.6), "Zcm": (0.0, 1.0)}, fixed={"R2": 0.1})
+    ev = Evaluator(pr)
+    u_stand = pr.space.to_unit([0.1236, 0.2])          # Zcm - R1 = 0.076 > 0, but < R2
+    rec, fp = ev.evaluate_one(u_stand)
+    assert fp is None and rec["status"] == "infeasible" and "could stand" in rec["reason"]
+    assert rec["static_margin"] == pytest.approx(0.2 - 0.2236, abs=1e-12)
+    assert "Zcm - (R1 + R2)" in rec["reason"]
+    u_ok = pr.space.to_unit([0.1236, 0.3137])
+    rec = ev._record(u_ok, pr.space.param_array(u_ok))
+    assert rec["static_margin"] == pytest.approx(0.3137 - 0.2236, abs=1e-12)
+    assert rec["static_margin"] > pr.static_margin
+
+
 def test_path_evaluations_pinned():
     """Candidates reached along warm-start paths of several substeps (tangent predictor,
     ``continue_gait``): objective, fitness and substeps as the optimiser's own path

@@ -15,7 +15,8 @@ out).  Constraints (each recorded with its value, "g >= 0" form in brackets):
   crossing +1: a fold or branch point, ``fold``);
 * swing-foot clearance >= ``min_clearance`` (clearance - min);
 * least stance normal force >= ``min_normal_force`` (force - min);
-* static instability Zcm - R1 >= ``static_margin`` (the walker cannot stand);
+* static instability Zcm - (R1 + R2) >= ``static_margin`` (the walker cannot
+  stand: ``model.statics.static_margin``);
 * valid inertia (Parameters' own check: positive definite, triangle
   inequality within TRIANGLE_TOLERANCE) and the tensor-component boxes;
 * optional friction: ``friction_metric(params, fixed_point)`` <= ``max_friction``,
@@ -45,6 +46,7 @@ import numpy as np
 
 from passivewalk.model.parameters import (PARAM_NAMES, ParameterError, ParameterWarning,
                                           Parameters, get_preset)
+from passivewalk.model.statics import static_margin
 from passivewalk.solvers.continuation import continue_gait
 from passivewalk.solvers.fixedpoint import FixedPointResult, find_fixed_point
 from passivewalk.solvers.stepmap import Options, Walker
@@ -289,7 +291,7 @@ class Evaluator:
         rec.update({n: float("nan") for n in CONSTRAINT_COLUMNS})
         imin, tri = _inertia_metrics(p_arr)
         d = dict(zip(PARAM_NAMES, p_arr))
-        rec.update(static_margin=float(d["Zcm"] - d["R1"]), inertia_min_moment=imin,
+        rec.update(static_margin=static_margin(d), inertia_min_moment=imin,
                    triangle_excess=tri, inertia_box_excess=pr.space.box_violation(p_arr))
         rec.update(fitness=math.inf, feasible=False, on_branch=False, det_sign=0.0,
                    status="", reason="",
@@ -316,7 +318,7 @@ class Evaluator:
         if rec["static_margin"] < pr.static_margin:
             parametric.append(("static instability", (pr.static_margin - rec["static_margin"])
                                / 0.01,
-                               f"Zcm - R1 = {rec['static_margin']:.4g} < margin "
+                               f"Zcm - (R1 + R2) = {rec['static_margin']:.4g} < margin "
                                f"{pr.static_margin:g} (the walker could stand)"))
         if rec["inertia_box_excess"] > 0:
             parametric.append(("inertia box", rec["inertia_box_excess"] / 0.01,

@@ -27,6 +27,7 @@ from scipy.optimize import minimize_scalar
 
 from passivewalk.model.dynamics import foot_height, normal_force, rhs
 from passivewalk.model.parameters import PARAM_NAMES, ParameterWarning, Parameters
+from passivewalk.model.statics import static_margin
 from passivewalk.solvers.fixedpoint import fd_jacobian, find_fixed_point
 from passivewalk.solvers.stepmap import Options, Walker
 from passivewalk.analyses.optimize.objective import (Problem, STATE_COLUMNS, lower_bound,
@@ -155,7 +156,7 @@ def _verify(problem: Problem, rec: dict, tol: float):
     out["eigenvalue_condition"] = _max_condition(fp.jacobian)
     fine = fine_constraints(params, fp.state, opts)
     out.update(fine)
-    margin = float(params.Zcm - params.R1)
+    margin = static_margin(params)
     constraints = {
         "residual": float(fp.residual),
         "min_clearance": fine["fine_min_clearance"],
