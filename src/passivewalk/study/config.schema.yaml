@@ -255,7 +255,7 @@ $defs:
         additionalProperties: {type: number}
       min_clearance: {description: "least swing-foot clearance (l)", type: number, default: 0.0028}
       min_normal_force: {description: "least stance normal force (m g)", type: number, default: 0.001}
-      static_margin: {description: "least Zcm - R1 (l; 0: the walker cannot stand)", type: number, default: 0.0}
+      static_margin: {description: "least Zcm - (R1 + R2) (l; 0: the walker cannot stand)", type: number, default: 0.0}
       max_friction:
         description: "largest friction coefficient the gait may need (friction_required); none: unconstrained"
         $ref: "#/$defs/positive"
