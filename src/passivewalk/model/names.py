@@ -28,15 +28,11 @@ PARAM_UNITS = {
     "W": (LENGTH, "hip width: distance between the legs' hip points along the hinge"),
     "R1": (LENGTH, "disc-foot radius"),
     "R2": (LENGTH, "torus tube radius (0: disc feet)"),
-    "Xcm": (LENGTH, "left leg's centre of mass, body x (forward)"),
-    "Ycm": (LENGTH, "left leg's centre of mass, body y (left)"),
-    "Zcm": (LENGTH, "left leg's centre of mass, body z (up the leg)"),
+    **{f"{a.upper()}cm": (LENGTH, f"left leg's centre of mass, body {a} ({d})")
+       for a, d in (("x", "forward"), ("y", "left"), ("z", "up the leg"))},
     "Ixx": (INERTIA, "left leg's inertia tensor about its centre of mass, xx"),
-    "Iyy": (INERTIA, "left leg's inertia tensor, yy"),
-    "Izz": (INERTIA, "left leg's inertia tensor, zz"),
-    "Ixy": (INERTIA, "left leg's inertia tensor, xy"),
-    "Ixz": (INERTIA, "left leg's inertia tensor, xz"),
-    "Iyz": (INERTIA, "left leg's inertia tensor, yz"),
+    **{f"I{ab}": (INERTIA, f"left leg's inertia tensor, {ab}")
+       for ab in ("yy", "zz", "xy", "xz", "yz")},
 }
 #: Unit and meaning of every state component (dataset column metadata).
 STATE_UNITS = {

@@ -86,29 +86,30 @@ def _table_item(ctx: _Context, item) -> str:
     return ctx.table(item, cap, body)
 
 
-def _gait(ctx: _Context, item) -> str:
-    opt = _optimum(item)
-    if not opt.get("params"):
-        return ctx.figure(item, _no_optimum(opt))
+def _figure_of_optimum(caption):
+    """The renderer of a figure of the optimum: its caption ``caption(item, opt)``, or
+    why there is no optimum."""
+    def render(ctx: _Context, item) -> str:
+        opt = _optimum(item)
+        return ctx.figure(item, caption(item, opt) if opt.get("params") else _no_optimum(opt))
+    return render
+
+
+def _gait_caption(item, opt) -> str:
     ver = opt["verification"]
-    cap = (f"The paper's Fig. 2 for the optimum of <b>{_e(item['name'])}</b>: two steps, "
-           f"period τ* = {ver['period']:.5f}, least swing-foot clearance "
-           f"{ver['min_clearance']:.4g}, least normal force {ver['min_normal_force']:.4g}.")
-    return ctx.figure(item, cap)
+    return (f"The paper's Fig. 2 for the optimum of <b>{_e(item['name'])}</b>: two steps, "
+            f"period τ* = {ver['period']:.5f}, least swing-foot clearance "
+            f"{ver['min_clearance']:.4g}, least normal force {ver['min_normal_force']:.4g}.")
 
 
-def _eigenvalues(ctx: _Context, item) -> str:
-    opt = _optimum(item)
-    if not opt.get("params"):
-        return ctx.figure(item, _no_optimum(opt))
+def _eigenvalue_caption(item, opt) -> str:
     ver, sv = opt["verification"], opt.get("start_verification") or {}
     mods = sorted((abs(complex(a, b)) for a, b in ver["eigenvalues"]), reverse=True)
-    cap = (f"Eigenvalues at the optimum of <b>{_e(item['name'])}</b> with the unit circle and "
-           f"(dotted) the start's max|λ| = {_num(sv.get('max_abs_eigenvalue'), '.5f')}: "
-           f"max|λ| = <b>{ver['max_abs_eigenvalue']:.5f}</b>, moduli "
-           f"{', '.join(f'{m:.4f}' for m in mods[:-1])} and one 0 to rounding "
-           f"({mods[-1]:.1e}: the Poincaré section).")
-    return ctx.figure(item, cap)
+    return (f"Eigenvalues at the optimum of <b>{_e(item['name'])}</b> with the unit circle and "
+            f"(dotted) the start's max|λ| = {_num(sv.get('max_abs_eigenvalue'), '.5f')}: "
+            f"max|λ| = <b>{ver['max_abs_eigenvalue']:.5f}</b>, moduli "
+            f"{', '.join(f'{m:.4f}' for m in mods[:-1])} and one 0 to rounding "
+            f"({mods[-1]:.1e}: the Poincaré section).")
 
 
 def _animation(ctx: _Context, item) -> str:
@@ -123,5 +124,7 @@ def _animation(ctx: _Context, item) -> str:
 
 
 #: The renderer of each optimisation item kind.
-RENDER_OPTIMIZE = {"opt_history": _history, "opt_table": _table_item, "opt_gait": _gait,
-                   "opt_eigenvalues": _eigenvalues, "opt_animation": _animation}
+RENDER_OPTIMIZE = {"opt_history": _history, "opt_table": _table_item,
+                   "opt_gait": _figure_of_optimum(_gait_caption),
+                   "opt_eigenvalues": _figure_of_optimum(_eigenvalue_caption),
+                   "opt_animation": _animation}

@@ -124,6 +124,17 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
     """Follow one direction from ``start`` (its tangent t0).  Returns (points, events)
     as records; the start point itself is not included."""
     points, events = [], []
+
+    def add(kind, pt, reason, fallback=None):
+        """Event ``kind`` at ``pt`` with its point; not located (pt None): the event
+        alone, reported at ``fallback``."""
+        if pt is None:
+            events.append(_event(problem, kind, None, branch_id, direction, reason,
+                                 located=False, fallback=fallback))
+            return
+        events.append(_event(problem, kind, pt, branch_id, direction, reason))
+        points.append(_record(problem, pt, branch_id, kind, direction))
+
     cur = start
     cur.t = t0
     ds = settings.ds0
@@ -142,16 +153,9 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
             if sig_b > 0:
                 for sig, kind, ept, ereason in _locate_events(problem, cur, pt, sig_b, settings,
                                                               branch_id, direction):
-                    if kind == "end":
-                        continue
-                    if ept is None:
-                        events.append(_event(problem, kind, None, branch_id, direction, ereason,
-                                             located=False, fallback=pt))
-                        continue
-                    events.append(_event(problem, kind, ept, branch_id, direction, ereason))
-                    points.append(_record(problem, ept, branch_id, kind, direction))
-            events.append(_event(problem, "end", pt, branch_id, direction, reason))
-            points.append(_record(problem, pt, branch_id, "end", direction))
+                    if kind != "end":
+                        add(kind, ept, ereason, fallback=pt)
+            add("end", pt, reason)
             break
         try:
             new = _correct(problem, X_pred, cur.X, cur.t, ds, settings, cur.s + ds)
@@ -170,11 +174,8 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
                 loss = _locate_loss(problem, cur, ds, last_status, settings)
                 if loss is not None and loss[1] is not None:
                     name, pt, z = loss
-                    rec = _event(problem, name, pt, branch_id, direction,
-                                 f"{name} where the step map starts to fail ({last_status}); "
-                                 f"{z.reason}")
-                    events.append(rec)
-                    points.append(_record(problem, pt, branch_id, name, direction))
+                    add(name, pt, f"{name} where the step map starts to fail ({last_status}); "
+                                  f"{z.reason}")
                     cur = pt
                 events.append(_event(problem, "lost", cur, branch_id, direction,
                                      f"no gait one step ({ds:.2g}) further: [{last_status}] "
@@ -187,12 +188,9 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
                                                     direction):
             if pt is not None and _duplicate(events, kind, direction * pt.s, settings):
                 continue      # the same zero seen again from the next interval (noise sign)
+            add(kind, pt, reason, fallback=new)
             if pt is None:
-                events.append(_event(problem, kind, None, branch_id, direction, reason,
-                                     located=False, fallback=new))
                 continue
-            events.append(_event(problem, kind, pt, branch_id, direction, reason))
-            points.append(_record(problem, pt, branch_id, kind, direction))
             if kind == "end":
                 stop = True
                 break
@@ -205,8 +203,7 @@ def follow_branch(problem: BranchProblem, start: Point, t0: np.ndarray, settings
             break
         why = problem.stop(cur, new) if problem.stop is not None else None
         if why is not None:
-            events.append(_event(problem, "end", new, branch_id, direction, why))
-            points.append(_record(problem, new, branch_id, "end", direction))
+            add("end", new, why)
             break
         points.append(_record(problem, new, branch_id, "regular", direction))
         n_pts += 1

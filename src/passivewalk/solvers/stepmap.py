@@ -317,35 +317,36 @@ def _reason(status: int, info: np.ndarray, opts: Options, ground_tol: float) -> 
         if not hd0 > 0:
             return f"swing foot does not start moving up (dh_sw/dt={hd0:.3g} <= 0)"
         return "initial state invalid (bank |psi| >= pi/2 or non-finite dynamics)"
-    if status == I.STATUS_MAX_TIME:
-        return f"no heelstrike within t_max={opts.t_max:g}"
-    if status == I.STATUS_FELL:
-        return (f"walker fell: stance hip height {info[INFO_HIP]:.3g} below {opts.hip_min:g} "
-                f"(or |psi| >= pi/2) at t={tf:.4g}")
     if status == I.STATUS_LIFTOFF:
         if np.isfinite(info[INFO_N0]) and not info[INFO_N0] > 0 and not np.isfinite(t):
             return f"stance foot would lift off at the start (normal force {info[INFO_N0]:.3g})"
-        return (f"stance foot would lift off: normal force {info[I.INFO_MIN_N]:.3g} <= 0"
-                f" at t={tf:.4g}")
-    if status == I.STATUS_SCUFF:
-        return (f"swing foot touches the ground mid-swing at t={t:.4g} "
-                f"(theta_sw={info[INFO_TH_SW]:.4f} >= pi: not ahead of the stance leg)")
-    if status == I.STATUS_NO_SEPARATION:
-        return (f"old stance foot would not leave the ground after the impact "
-                f"(its dh/dt={info[INFO_HD_POST]:.3g} <= 0)")
-    if status == I.STATUS_TENSILE_IMPULSE:
-        return f"heelstrike impulse would pull the foot down (normal impulse {info[INFO_IMPULSE]:.3g})"
-    if status == I.STATUS_STEP_TOO_SMALL:
-        return f"integrator error control failed: step size underflow at t={tf:.4g}"
-    if status == I.STATUS_NONFINITE:
-        return f"dynamics became non-finite at t={tf:.4g} (no finite step size)"
-    if status == I.STATUS_EVENT_FAILED:
-        return f"heelstrike location did not converge near t={tf:.4g}"
-    if status == I.STATUS_IMPACT_FAILED:
-        return f"heelstrike impact equations singular or non-finite at t={t:.4g}"
-    if status == I.STATUS_MAX_STEPS:
-        return f"integrator step limit {opts.max_steps} reached at t={t:.4g}"
-    return f"status {status}"
+    template = _REASONS.get(status)
+    if template is None:
+        return f"status {status}"
+    return template.format(t=t, tf=tf, t_max=opts.t_max, hip_min=opts.hip_min,
+                           max_steps=opts.max_steps, hip=info[INFO_HIP],
+                           min_n=info[I.INFO_MIN_N], th_sw=info[INFO_TH_SW],
+                           hd_post=info[INFO_HD_POST], impulse=info[INFO_IMPULSE])
+
+
+#: Why a step failed, by status (``_reason`` fills in the numbers of ``info``).
+_REASONS = {
+    I.STATUS_MAX_TIME: "no heelstrike within t_max={t_max:g}",
+    I.STATUS_FELL: ("walker fell: stance hip height {hip:.3g} below {hip_min:g} "
+                    "(or |psi| >= pi/2) at t={tf:.4g}"),
+    I.STATUS_LIFTOFF: "stance foot would lift off: normal force {min_n:.3g} <= 0 at t={tf:.4g}",
+    I.STATUS_SCUFF: ("swing foot touches the ground mid-swing at t={t:.4g} "
+                     "(theta_sw={th_sw:.4f} >= pi: not ahead of the stance leg)"),
+    I.STATUS_NO_SEPARATION: ("old stance foot would not leave the ground after the impact "
+                             "(its dh/dt={hd_post:.3g} <= 0)"),
+    I.STATUS_TENSILE_IMPULSE: ("heelstrike impulse would pull the foot down "
+                               "(normal impulse {impulse:.3g})"),
+    I.STATUS_STEP_TOO_SMALL: "integrator error control failed: step size underflow at t={tf:.4g}",
+    I.STATUS_NONFINITE: "dynamics became non-finite at t={tf:.4g} (no finite step size)",
+    I.STATUS_EVENT_FAILED: "heelstrike location did not converge near t={tf:.4g}",
+    I.STATUS_IMPACT_FAILED: "heelstrike impact equations singular or non-finite at t={t:.4g}",
+    I.STATUS_MAX_STEPS: "integrator step limit {max_steps} reached at t={t:.4g}",
+}
 
 
 def _make_result(status, x_out, info, opts, J=None, ground_tol=None) -> StepResult:

@@ -86,13 +86,11 @@ def _columns() -> tuple[Column, ...]:
     cols = [
         Column("study", pa.string(), "", "study name (key under `studies:` in the config)",
                nullable=False),
-        Column("col", pa.int32(), "",
-               "grid index along the study's first grid parameter, 0-based; "
-               "null for the seed"),
-        Column("row", pa.int32(), "",
-               "grid index along the study's second grid parameter, 0-based; null for the seed "
-               "and the spine"),
     ]
+    # the grid indices (the spine runs along the first parameter: it has a col, no row)
+    cols += [Column(axis, pa.int32(), "", f"grid index along the study's {which} grid "
+                    f"parameter, 0-based; null for the seed{also}")
+             for axis, which, also in (("col", "first", ""), ("row", "second", " and the spine"))]
     cols += [Column(n, pa.float64(), *PARAM_UNITS[n], nullable=False) for n in PARAM_NAMES]
     cols += [Column(n, pa.float64(), *STATE_UNITS[n]) for n in STATE_NAMES]
     cols.append(Column("period", pa.float64(), TIME, "step period tau* (stance duration)"))

@@ -26,6 +26,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from passivewalk.model.names import PARAM_NAMES, STATE_NAMES
 from passivewalk.study.dataset import DETERMINISTIC_EXCLUDE, _frame, _norm, read_csv, read_table
 
 
@@ -60,22 +61,11 @@ class Tolerance:
 #: Per-column tolerances of the gait tables (first matching pattern wins).
 TOLERANCES: dict[str, Tolerance] = {
     # inputs: the config's numbers and their linspace grid, stored exactly
-    "alpha": Tolerance(rel=1e-15, why="input"),
-    "W": Tolerance(rel=1e-15, why="input"),
-    "R1": Tolerance(rel=1e-15, why="input"),
-    "R2": Tolerance(rel=1e-15, why="input"),
-    "[XYZ]cm": Tolerance(rel=1e-15, why="input"),
-    "I[xyz][xyz]": Tolerance(rel=1e-15, why="input"),
+    **{n: Tolerance(rel=1e-15, why="input") for n in PARAM_NAMES},
     # the fixed point, solved to max|P(q) - q| <= 1e-12 with integration tolerances
     # 1e-12: reproducible to ~1e-11 (|(J - I)^-1| ~ 10)
-    "phi": Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|"),
-    "psi": Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|"),
-    "theta_st": Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|"),
-    "theta_sw": Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|"),
-    "dphi": Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|"),
-    "dpsi": Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|"),
-    "dtheta_st": Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|"),
-    "dtheta_sw": Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|"),
+    **{n: Tolerance(rel=1e-9, abs=1e-10, why="Newton tol 1e-12 x |(J-I)^-1|")
+       for n in STATE_NAMES},
     "period": Tolerance(rel=1e-9, why="event located to |h_sw| <= 1e-14 at the fixed point"),
     # eigenvalues of the exact Jacobian (variational equations at rtol 1e-12);
     # one eigenvalue is zero to rounding (~1e-15): below 1e-9 it is the zero
