@@ -47,7 +47,9 @@ class ContinuationResult:
     """End of a continuation: ``fixed_point`` at ``s_reached`` (1.0 when the target
     was reached).  status "ok" or "not_reached"; reason says why in words, ``cause``
     in one of :data:`CAUSES`.  steps: successful steps; attempts: predictor-corrector
-    attempts, failed ones included."""
+    attempts, failed ones included.  s_failed: the s of the step that ended the path
+    (its last failed attempt, or the step across a fold; NaN otherwise); failure:
+    that last failed attempt's own reason ("" if none failed)."""
 
     fixed_point: FixedPointResult | None
     params: Parameters
@@ -58,6 +60,8 @@ class ContinuationResult:
     path: list = field(default_factory=list)   # [(s, state, max|lambda|)]
     cause: str = ""
     attempts: int = 0
+    s_failed: float = float("nan")
+    failure: str = ""
 
     @property
     def success(self) -> bool:
@@ -164,15 +168,16 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
     path = [(0.0, fp0.state, fp0.max_abs_eigenvalue)]
     fp = fp0
     steps = 0
-    last_reason, last_cause = "", "no_gait"
+    last_reason, last_cause, s_failed = "", "no_gait", float("nan")
     attempts = 0
     while s < 1.0:
         if attempts >= max_steps:
             return ContinuationResult(fp, path_parameters(p0, p1, s), s, steps, "not_reached",
                                       f"continuation step limit {max_steps} reached at s={s:.4g}",
-                                      path, "step_limit", attempts)
+                                      path, "step_limit", attempts, failure=last_reason)
         attempts += 1
         s_try = min(1.0, s + ds)
+        s_failed = s_try            # unless it succeeds
         try:
             params = path_parameters(p0, p1, s_try)
         except ParameterError as exc:
@@ -192,7 +197,7 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
                                           jacobian_guess=fp.jacobian if reuse_jacobian
                                           else None)
                 if not fp_try.success:
-                    last_reason = f"no gait at s={s_try:.4g}: {fp_try.reason}"
+                    last_reason = fp_try.reason
                     last_cause = "no_gait"
                     fp_try = None
         if fp_try is not None and checked:
@@ -200,8 +205,7 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
             predicted = float(np.max(np.abs(guess - fp.state)))
             if moved > 0.5 * predicted + 1e-8:
                 last_reason = (f"corrector moved {moved:.3g} from the prediction "
-                               f"(predicted step {predicted:.3g}) at s={s_try:.4g}: "
-                               "possible branch jump")
+                               f"(predicted step {predicted:.3g}): possible branch jump")
                 last_cause = "branch_jump"
                 fp_try = None
         if fp_try is not None:
@@ -212,7 +216,8 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
                 return ContinuationResult(
                     fp, pr, s, steps, "not_reached",
                     f"fold or branch point between s={s:.4g} and s={s_try:.4g}: a real "
-                    "eigenvalue crossed +1 (det(J - I) changed sign)", path, "fold", attempts)
+                    "eigenvalue crossed +1 (det(J - I) changed sign)", path, "fold", attempts,
+                    s_try, last_reason)
             s = s_try
             fp = fp_try
             steps += 1
@@ -231,9 +236,9 @@ def continue_gait(make_model: Callable[[Parameters], object], p0: Parameters, x0
                 fp, pr, s, steps, "not_reached",
                 f"continuation stopped at s={s:.4g} ({desc}): no gait one step further "
                 f"(fold, fall or loss of the branch); last failure: {last_reason}", path,
-                last_cause, attempts)
+                last_cause, attempts, s_failed, last_reason)
     return ContinuationResult(fp, p1, 1.0, steps, "ok", f"reached in {steps} steps", path,
-                              "", attempts)
+                              "", attempts, failure=last_reason)
 
 
 def _predict(predictor, make_model, hist, fp, s_try, a_s, a_try):

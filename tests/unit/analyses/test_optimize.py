@@ -132,21 +132,29 @@ def test_path_evaluations_pinned():
     """Candidates reached along warm-start paths of several substeps (tangent predictor,
     ``continue_gait``): objective, fitness and substeps as the optimiser's own path
     routine gave them before it was replaced by ``continue_gait`` (measured at commit
-    dc54f6c with the same candidates and evaluation order; agreement to the last bit)."""
+    dc54f6c with the same candidates and evaluation order; agreement to the last bit,
+    reasons included)."""
     pr = make_problem(["alpha", "W", "Xcm"])
     ev = Evaluator(pr)
     recs = ev.evaluate_batch([pr.start_unit])
-    for c in ([0.06, 0.38, 0.0], [0.04, 0.3624, 0.0], [0.0702, 0.30, 0.002]):
+    for c in ([0.06, 0.38, 0.0], [0.04, 0.3624, 0.0], [0.0702, 0.30, 0.002],
+              [0.05, 0.45, -0.05]):
         recs += ev.evaluate_batch([pr.space.to_unit(c)])
     got = [(r["status"], r["anchor"], r["path_substeps"], r["fitness"], r["max_abs_eigenvalue"])
            for r in recs]
     expected = [("ok", -1, 0, 0.8084513899389514, 0.8391558628411406),
                 ("ok", 0, 5, 0.8351940288260483, 0.9012269347956177),
                 ("ok", 1, 10, 0.868471667625337, 0.9367456982375217),
-                ("infeasible", 0, 3, 8.261318797742991, 1.0866847356505278)]
+                ("infeasible", 0, 3, 8.261318797742991, 1.0866847356505278),
+                ("no_gait", 1, 8, 5.146627565982405, float("nan"))]
+    assert len(got) == len(expected)
     for g, e in zip(got, expected):
         assert g[:3] == e[:3]
-        assert g[3] == pytest.approx(e[3], rel=1e-12) and g[4] == pytest.approx(e[4], rel=1e-12)
+        assert g[3] == pytest.approx(e[3], rel=1e-12)
+        assert g[4] == pytest.approx(e[4], rel=1e-12, nan_ok=True)
+    assert recs[3]["reason"] == "clearance 0.0007686 < 0.0028"
+    assert recs[4]["reason"] == ("no gait at s=0.412 on the path from evaluation 1: Newton line "
+                                 "search failed (residual 0.00896); last trial: residual 0.0549")
 
 
 def test_small_optimisation_feasible_and_not_worse():

@@ -105,3 +105,33 @@ def test_cli_help(capsys):
     assert e.value.code == 0
     out = capsys.readouterr().out
     assert "usage: passivewalk optimize" in out and "--free" in out
+
+
+def test_report_figures_of_the_optimum(tmp_path):
+    """The report's optimum figures: a caption with the optimum's numbers, or, without
+    an optimum, the reason (one renderer for both figure kinds)."""
+    from passivewalk.presentation._report_optimize import RENDER_OPTIMIZE
+
+    class Ctx:
+        def figure(self, item, caption):
+            return str(caption)
+
+    src = tmp_path / "optimum.json"
+    item = {"name": "t1", "sources": [str(src)]}
+    none = {"status": "no_feasible_point", "reason": "all lost", "evaluations": 7,
+            "feasible_evaluations": 0}
+    src.write_text(json.dumps(none))
+    for kind in ("opt_gait", "opt_eigenvalues"):
+        cap = RENDER_OPTIMIZE[kind](Ctx(), item)
+        assert cap.startswith("No feasible optimum (no_feasible_point: all lost); 7 evaluations")
+    eig = [[0.6, 0.3], [0.6, -0.3]] + [[0.1 * k, 0.0] for k in range(5, 0, -1)] + [[1e-16, 0]]
+    opt = {**none, "params": {"alpha": 0.07},
+           "verification": {"period": 1.23456, "min_clearance": 0.0123, "min_normal_force": 0.456,
+                            "eigenvalues": eig, "max_abs_eigenvalue": abs(0.6 + 0.3j)},
+           "start_verification": {"max_abs_eigenvalue": 0.8391559}}
+    src.write_text(json.dumps(opt))
+    gait = RENDER_OPTIMIZE["opt_gait"](Ctx(), item)
+    assert "τ* = 1.23456" in gait and "clearance 0.0123" in gait and "force 0.456" in gait
+    ev = RENDER_OPTIMIZE["opt_eigenvalues"](Ctx(), item)
+    assert "max|λ| = 0.83916:" in ev and "<b>0.67082</b>" in ev
+    assert "moduli 0.6708, 0.6708, 0.5000, 0.4000, 0.3000, 0.2000, 0.1000 and one 0" in ev

@@ -116,19 +116,24 @@ def test_eigenvalue_crossing_plus_one_stops_the_continuation():
     assert res.s_reached <= 0.5 + 1e-12
 
 
+def _jump_map(x, c):
+    """A branch that jumps: x0* = -1 for c < 0.5, +1 beyond; eigenvalues 0.8 and 0.5."""
+    y = 0.5 * x.copy()
+    y[0] = x[0] - 0.2 * (x[0] - (1.0 if c >= 0.5 else -1.0))
+    return y
+
+
+def _jump_jacobian(x, c):
+    J = 0.5 * np.eye(8)
+    J[0, 0] = 0.8
+    return J
+
+
 def test_branch_jump_is_refused():
     """A branch that jumps (x0* = -1 for c < 0.5, +1 beyond), with the same eigenvalues on
     both sides: det(J - I) keeps its sign, so only the corrector-distance guard can
     notice; the continuation must stop before the jump, never land on +1."""
-    def P(x, c):
-        y = 0.5 * x.copy()
-        y[0] = x[0] - 0.2 * (x[0] - (1.0 if c >= 0.5 else -1.0))
-        return y
-
-    def dP(x, c):
-        J = 0.5 * np.eye(8)
-        J[0, 0] = 0.8
-        return J
+    P, dP = _jump_map, _jump_jacobian
     P0 = get_preset("coleman2001").params
     x0 = np.zeros(8)
     x0[0] = -1.0
@@ -370,23 +375,16 @@ def test_the_cause_of_each_end():
     p0, p1 = P0.replace(alpha=0.01), P0.replace(alpha=0.09)
     crossing = continue_gait(_toy_map(_crossing_map, _crossing_jacobian), p0, np.zeros(8), p1,
                              max_rel_step=0.1)
-    assert crossing.cause == "fold"
+    assert crossing.cause == "fold" and crossing.s_reached < crossing.s_failed <= 0.5 + 0.1 / 1.6
     model, x0 = _monotone()
     limit = continue_gait(model, p0, x0, p1, max_steps=5)
     assert (limit.cause, limit.attempts) == ("step_limit", 5)
 
-    def P(x, c):
-        y = 0.5 * x.copy()
-        y[0] = x[0] - 0.2 * (x[0] - (1.0 if c >= 0.5 else -1.0))
-        return y
-
-    def dP(x, c):
-        J = 0.5 * np.eye(8)
-        J[0, 0] = 0.8
-        return J
+    P, dP = _jump_map, _jump_jacobian
     x0 = np.zeros(8)
     x0[0] = -1.0
     for predictor in ("secant", "tangent"):
         jump = continue_gait(_toy_map(P, dP), p0, x0, p1, max_rel_step=0.1, predictor=predictor)
         assert jump.cause == "branch_jump" and jump.s_reached < 0.5, (predictor, jump.reason)
-        assert "possible branch jump" in jump.reason
+        assert "possible branch jump" in jump.reason and jump.failure in jump.reason
+        assert jump.failure.endswith("possible branch jump") and jump.s_failed > jump.s_reached

@@ -10,8 +10,9 @@ out).  Constraints (each recorded with its value, "g >= 0" form in brackets):
   already-evaluated gait on the start's branch (an *anchor*, nearest in the
   unit cube) along the straight segment in parameter space to the candidate, in
   adaptive substeps of at most ``path_step`` (unit-cube max norm) with a
-  tangent predictor (``solvers.continuation.continue_gait``); each corrector must land within half the predicted
-  increment of its prediction (``branch_jump``), and det(J - I) must keep its sign (a real eigenvalue
+  tangent predictor (``solvers.continuation.continue_gait``); each corrector
+  must land within half the predicted increment of its prediction
+  (``branch_jump``), and det(J - I) must keep its sign (a real eigenvalue
   crossing +1: a fold or branch point, ``fold``);
 * swing-foot clearance >= ``min_clearance`` (clearance - min);
 * least stance normal force >= ``min_normal_force`` (force - min);
@@ -153,13 +154,12 @@ def make_problem(free, bounds: dict | None = None, *, preset: str = "coleman2001
 @dataclass(frozen=True)
 class Anchor:
     """A gait on the start's branch: unit-cube point, its 13 parameter values,
-    state, the step map's Jacobian there, sign of det(J - I), evaluation index."""
+    state, the step map's Jacobian there, evaluation index."""
 
     u: np.ndarray
     p: np.ndarray
     state: np.ndarray
     jacobian: np.ndarray
-    det_sign: float
     evaluation: int
 
 
@@ -171,10 +171,6 @@ def _parameters(p_arr) -> Parameters:
 
 def _det_sign(fp: FixedPointResult) -> float:
     return float(np.sign(np.linalg.det(fp.jacobian - np.eye(8))))
-
-
-def _det_sign_from_record(rec: dict) -> float:
-    return float(rec.get("det_sign", 0.0))
 
 
 def _inertia_metrics(p_arr) -> tuple[float, float]:
@@ -273,10 +269,17 @@ class Evaluator:
             return None, params, "no_gait", (
                 f"residual {fp.residual:.3g} above {pr.residual_tol:g} at the end of the "
                 f"path from evaluation {anchor.evaluation}"), cont.attempts
-        status = cont.cause if cont.cause in ("fold", "branch_jump", "invalid_params") \
-            else "no_gait"
-        return None, None, status, (f"on the path from evaluation {anchor.evaluation}: "
-                                    f"{cont.reason}"), cont.attempts
+        where = f"at s={cont.s_failed:.3g} on the path from evaluation {anchor.evaluation}"
+        if cont.cause == "fold":
+            return None, None, "fold", (f"det(J - I) changed sign {where}: a real eigenvalue "
+                                        "crossed +1 (fold or branch point)"), cont.attempts
+        if cont.cause == "step_limit":
+            return None, None, "no_gait", (f"path step limit reached at "
+                                           f"s={cont.s_reached:.3g}"), cont.attempts
+        status, what = {"branch_jump": ("branch_jump", "branch jump"),
+                        "invalid_params": ("invalid_params", "invalid parameters")}.get(
+                            cont.cause, ("no_gait", "no gait"))
+        return None, None, status, f"{what} {where}: {cont.failure}", cont.attempts
 
     def _record(self, u, p_arr) -> dict:
         pr = self.problem
@@ -412,8 +415,7 @@ class Evaluator:
             self.count += 1
             if fp is not None and rec["on_branch"]:
                 p_arr = np.array([rec[n] for n in PARAM_NAMES])
-                self.add_anchor(Anchor(u.copy(), p_arr,
-                                       fp.state.copy(), fp.jacobian.copy(), _det_sign(fp),
+                self.add_anchor(Anchor(u.copy(), p_arr, fp.state.copy(), fp.jacobian.copy(),
                                        rec["evaluation"]))
             records.append(rec)
         return records

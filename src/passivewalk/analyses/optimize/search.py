@@ -97,14 +97,13 @@ def anchors_from_records(problem: Problem, records, limit: int | None = None) ->
         u = space.to_unit(vals)
         state = np.array([r[n] for n in STATE_COLUMNS])
         out.append((u, state, r))
-    from passivewalk.analyses.optimize.objective import _det_sign_from_record
     anchors = []
     for u, s, r in out:
         fp = find_fixed_point(Walker(space.params(u), problem.options), s,
                               tol=problem.newton_tol)
         if fp.success:
             anchors.append(Anchor(u, space.param_array(u), fp.state, fp.jacobian,
-                                  _det_sign_from_record(r), int(r["evaluation"])))
+                                  int(r["evaluation"])))
     return anchors
 
 
