@@ -111,6 +111,52 @@ def test_infeasible_candidates_are_rows():
     assert r2["on_branch"] and r2["fitness"] > r2["max_abs_eigenvalue"]
 
 
+def test_static_instability_counts_the_tube_radius():
+    """With R2 > 0 the walker can stand when Zcm < R1 + R2 (model.statics): a candidate
+    with R1 < Zcm < R1 + R2 is rejected before any gait is solved, with the margin
+    Zcm - (R1 + R2) in its record; one with Zcm > R1 + R2 passes the check."""
+    pr = make_problem(["R1", "Zcm"], {"R1": (0.0, 0.6), "Zcm": (0.0, 1.0)}, fixed={"R2": 0.1})
+    ev = Evaluator(pr)
+    u_stand = pr.space.to_unit([0.1236, 0.2])          # Zcm - R1 = 0.076 > 0, but < R2
+    rec, fp = ev.evaluate_one(u_stand)
+    assert fp is None and rec["status"] == "infeasible" and "could stand" in rec["reason"]
+    assert rec["static_margin"] == pytest.approx(0.2 - 0.2236, abs=1e-12)
+    assert "Zcm - (R1 + R2)" in rec["reason"]
+    u_ok = pr.space.to_unit([0.1236, 0.3137])
+    rec = ev._record(u_ok, pr.space.param_array(u_ok))
+    assert rec["static_margin"] == pytest.approx(0.3137 - 0.2236, abs=1e-12)
+    assert rec["static_margin"] > pr.static_margin
+
+
+def test_path_evaluations_pinned():
+    """Candidates reached along warm-start paths of several substeps (tangent predictor,
+    ``continue_gait``): objective, fitness and substeps as the optimiser's own path
+    routine gave them before it was replaced by ``continue_gait`` (measured at commit
+    dc54f6c with the same candidates and evaluation order; agreement to the last bit,
+    reasons included)."""
+    pr = make_problem(["alpha", "W", "Xcm"])
+    ev = Evaluator(pr)
+    recs = ev.evaluate_batch([pr.start_unit])
+    for c in ([0.06, 0.38, 0.0], [0.04, 0.3624, 0.0], [0.0702, 0.30, 0.002],
+              [0.05, 0.45, -0.05]):
+        recs += ev.evaluate_batch([pr.space.to_unit(c)])
+    got = [(r["status"], r["anchor"], r["path_substeps"], r["fitness"], r["max_abs_eigenvalue"])
+           for r in recs]
+    expected = [("ok", -1, 0, 0.8084513899389514, 0.8391558628411406),
+                ("ok", 0, 5, 0.8351940288260483, 0.9012269347956177),
+                ("ok", 1, 10, 0.868471667625337, 0.9367456982375217),
+                ("infeasible", 0, 3, 8.261318797742991, 1.0866847356505278),
+                ("no_gait", 1, 8, 5.146627565982405, float("nan"))]
+    assert len(got) == len(expected)
+    for g, e in zip(got, expected):
+        assert g[:3] == e[:3]
+        assert g[3] == pytest.approx(e[3], rel=1e-12)
+        assert g[4] == pytest.approx(e[4], rel=1e-12, nan_ok=True)
+    assert recs[3]["reason"] == "clearance 0.0007686 < 0.0028"
+    assert recs[4]["reason"] == ("no gait at s=0.412 on the path from evaluation 1: Newton line "
+                                 "search failed (residual 0.00896); last trial: residual 0.0549")
+
+
 def test_small_optimisation_feasible_and_not_worse():
     pr = make_problem(["alpha", "W"])
     res = optimize(pr, starts=1, seed=3, budget_s=60, max_evals=120, n_jobs=1, progress=None)
