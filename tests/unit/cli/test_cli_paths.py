@@ -174,7 +174,7 @@ def test_compile_cache_hash_follows_kernel_sources(tmp_path, monkeypatch):
     """The cache directory's hash changes when a module with kernels (or the generated
     equations) changes, and not when a module without kernels does."""
     pkg = tmp_path / "passivewalk"
-    shutil.copytree(Path(_cache.__file__).parent, pkg,
+    shutil.copytree(Path(_cache.__file__).parents[1], pkg,
                     ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(_cache, "_PKG", pkg)
     h0 = _cache.source_hash()
