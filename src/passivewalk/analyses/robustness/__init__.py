@@ -1,0 +1,6 @@
+"""How robust a gait is (issue 21).
+
+Modules: ``linear`` (measures of the step-map Jacobian J alone: transient
+growth, eigenvalue condition, ε-pseudospectral radius, gait sensitivity norm),
+``pseudospectra`` (the criss-cross algorithm for the ε-pseudospectral radius).
+"""
