@@ -13,7 +13,7 @@ from conftest import count_case
 from passivewalk.analyses.robustness.linear import (eigenvalue_condition, gait_sensitivity_norm,
                                                     linear_robustness, pseudospectral_radius,
                                                     transient_growth)
-from passivewalk.analyses.robustness.pseudospectra import sigma_min, singular_values
+from passivewalk.analyses.robustness.pseudospectra import _circle_angles, sigma_min, singular_values
 
 SEEDS = st.integers(min_value=0, max_value=2**32 - 1)
 
@@ -204,6 +204,30 @@ def test_rho_eps_against_a_refined_svd_grid(name, make, eps):
     assert abs(ps.rho - reference_rho(A, eps)) <= 1e-8
     assert abs(ps.z) == pytest.approx(ps.rho, rel=1e-14)
     assert sigma_min(ps.z, A) == pytest.approx(eps, abs=1e-12)     # on the boundary
+
+
+def two_close_eigenvalues():
+    """Normal, eigenvalues 0.5 and 0.51 (ε = 1e-2 discs overlap: on |z| = 0.505 the
+    second singular value also equals ε, where σ_min < ε) and five far ones."""
+    Q = random_orthogonal(15)
+    return Q @ np.diag([0.5, 0.51, 0.1, -0.2, 0.3, -0.1, 0.0, 0.05]) @ Q.T
+
+
+@pytest.mark.parametrize("name,make,radius", [(*c, None) for c in CASES]
+                         + [("two close", two_close_eigenvalues, 0.505)],
+                         ids=[c[0] for c in CASES] + ["two close"])
+def test_circular_search_finds_every_crossing_of_sigma_min(name, make, radius):
+    """The pencil's unimodular eigenvalues, kept where ε is the smallest singular value,
+    are exactly the sign changes of σ_min(r e^{iθ}I − A) − ε on a dense circle."""
+    A, eps = make(), 1e-2
+    r = radius or 0.5 * (np.abs(np.linalg.eigvals(A)).max() + pseudospectral_radius(A, eps).rho)
+    angles = _circle_angles(A, r, eps, 1e-8 * np.linalg.norm(A, 2))
+    theta = np.linspace(0, 2 * np.pi, 20001)
+    f = singular_values(r * np.exp(1j * theta), A)[:, -1] - eps
+    changes = theta[:-1][np.sign(f[:-1]) != np.sign(f[1:])]
+    assert len(angles) == len(changes) >= 2
+    assert np.abs(angles - changes).max() <= theta[1]
+    assert all(abs(sigma_min(r * np.exp(1j * t), A) - eps) <= 1e-10 for t in angles)
 
 
 def test_rho_eps_of_a_complex_matrix_against_the_reference():
