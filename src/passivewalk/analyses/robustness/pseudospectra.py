@@ -18,8 +18,8 @@ Starting from the ray through the leading eigenvalue, the radius grows monotonic
 (every iterate is a boundary point) and converges quadratically to the global
 maximum: every component of the pseudospectrum holds an eigenvalue, so any
 component reaching beyond the first radius (≥ ρ(A) + ε) crosses its circle.
-The iteration stops when a circular search finds no arc inside or the radius no
-longer grows.  Units are those of A (for the walker's step-map Jacobian:
+The iteration stops when a circular search finds no arc inside, or the radius
+no longer grows, or grows by less than STEP_TOL.  Units are those of A (for the walker's step-map Jacobian:
 dimensionless).
 """
 
@@ -35,6 +35,11 @@ __all__ = ["PseudospectralRadius", "pseudospectral_radius", "sigma_min", "singul
 #: relative tolerance (of max(||A||, ε)) for a computed eigenvalue to count as
 #: real (radial search) or unimodular (circular search)
 STRUCTURE_TOL = 1e-8
+#: stop once the radius grows by less than this (relative to max(1, r)): the
+#: convergence is quadratic, so the next step would be of order its square
+STEP_TOL = 1e-12
+#: directions closer than this (rad) are searched once
+ANGLE_TOL = 1e-12
 MAX_ITERATIONS = 100
 
 
@@ -123,8 +128,10 @@ def _arc_midpoints(A: np.ndarray, r: float, eps: float, angles: np.ndarray,
 def _directions(theta: np.ndarray, real: bool) -> np.ndarray:
     """The distinct ray angles to search; for a real matrix (a pseudospectrum
     symmetric about the real axis) folded into [0, π]."""
-    theta = np.angle(np.exp(1j * theta))
-    return np.unique(np.abs(theta)) if real else np.unique(theta)
+    theta = np.sort(np.angle(np.exp(1j * np.asarray(theta))))
+    if real:
+        theta = np.sort(np.abs(theta))
+    return theta[np.append(True, np.diff(theta) > ANGLE_TOL)]
 
 
 def pseudospectral_radius(A: np.ndarray, eps: float) -> PseudospectralRadius:
@@ -160,7 +167,10 @@ def pseudospectral_radius(A: np.ndarray, eps: float) -> PseudospectralRadius:
         if not radii[k] > r:
             converged = True
             break
-        r, theta = radii[k], float(mids[k])
+        step, r, theta = radii[k] - r, radii[k], float(mids[k])
+        if step <= STEP_TOL * max(1.0, r):
+            converged = True
+            break
     z = r * np.exp(1j * theta)
     return PseudospectralRadius(rho=float(r), z=complex(z), iterations=iterations,
                                 converged=converged)
