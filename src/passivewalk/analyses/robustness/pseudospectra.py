@@ -153,7 +153,7 @@ def pseudospectral_radius(A: np.ndarray, eps: float) -> PseudospectralRadius:
     k = int(np.argmax(radii))
     r, theta = radii[k], float(thetas[k])
     if not np.isfinite(r):   # no real eigenvalue found: the point |λ| + ε on
-        r = float(np.abs(lead[k]) + eps)     # the leading eigenvalue's ray is inside
+        r = float(np.abs(lead).max() + eps)   # the leading eigenvalue's ray is inside
     iterations, converged = 0, False
     while iterations < MAX_ITERATIONS:
         iterations += 1
