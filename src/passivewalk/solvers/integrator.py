@@ -56,6 +56,7 @@ STATUS_MAX_STEPS = 9
 STATUS_TENSILE_IMPULSE = 10
 STATUS_EVENT_FAILED = 11
 STATUS_IMPACT_FAILED = 12
+STATUS_TRIP = 13
 
 #: Indices into the ``info`` array filled by ``stance``.
 INFO_T, INFO_MIN_CLEAR, INFO_MIN_N, INFO_NFEV, INFO_NSTEPS, INFO_NREJ, INFO_T_FAIL, \
@@ -173,25 +174,26 @@ dense_eval = _dense_eval
 
 
 @jit
-def _dense_h(Fd, y, s, p, which):
+def _dense_h(Fd, y, s, p, which, floor=0.0):
+    """h_sw + floor (which=0) or dh_sw/dt (which=1) on the dense output at fraction s."""
     x = np.empty(N_STATE)
     _dense_eval(Fd, y, s, x, N_STATE)
     if which == 0:
-        return foot_height(x, p)
+        return foot_height(x, p) + floor
     return foot_height_rate(x, p)
 
 
 @jit
-def _root_on_dense(Fd, y, p, which, s_lo, s_hi, g_lo, g_hi):
-    """Root in [s_lo, s_hi] of h_sw (which=0) or dh_sw/dt (which=1) on the dense
-    output, by the Illinois variant of regula falsi (bracketing, superlinear)."""
+def _root_on_dense(Fd, y, p, which, s_lo, s_hi, g_lo, g_hi, floor=0.0):
+    """Root in [s_lo, s_hi] of h_sw + floor (which=0) or dh_sw/dt (which=1) on the
+    dense output, by the Illinois variant of regula falsi (bracketing, superlinear)."""
     side = 0
     s = s_lo
     for _ in range(100):
         s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo)
         if not (s_lo < s < s_hi):
             s = 0.5 * (s_lo + s_hi)
-        g = _dense_h(Fd, y, s, p, which)
+        g = _dense_h(Fd, y, s, p, which, floor)
         if g == 0.0 or (s_hi - s_lo) < 1e-15:
             return s
         if (g > 0) == (g_hi > 0):
@@ -261,8 +263,9 @@ def _all_finite(y):
 
 @jit
 def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
-           y_event, f_event, info, rec_t, rec_y, rec_F, allow_scuff=False):
-    """Integrate one stance phase from y0 until heelstrike.
+           y_event, f_event, info, rec_t, rec_y, rec_F, allow_scuff=False, floor=0.0):
+    """Integrate one stance phase from y0 until heelstrike on a floor ``floor`` below
+    the stance plane (the event is h_sw = -floor).
 
     Parameters
     ----------
@@ -287,6 +290,13 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         the stance leg (theta_sw >= pi) is not an event: the foot passes through the
         ground (min clearance < 0 then records how far) and the step goes on to the
         real heelstrike.  Lets gait studies follow branches past a scuff.
+    floor : h, the height of the floor below the stance plane (l; < 0: above it),
+        parallel to it.  The event is the first downward crossing of h_sw = -h at a
+        point where h_sw has been above -h (counted even mid-swing); a foot that
+        starts below -h (beyond 1e-12) must first rise above it, and one whose
+        height turns down before it does is a trip (STATUS_TRIP).  Clearances
+        (INFO_MIN_CLEAR, INFO_MAX_H) stay measured from the stance plane.  h = 0 is
+        the stance plane itself, bit for bit (x + 0.0 == x).
 
     Returns (status, n_recorded).
     """
@@ -314,11 +324,13 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
             rec_y[0, i] = y[i]
         n_rec = 1
 
-    g_prev = foot_height(y, p)
+    hs_prev = foot_height(y, p)
+    g_prev = hs_prev + floor     # event function h_sw + floor: the height above the floor
     gd_prev = foot_height_rate(y, p)
+    risen = g_prev >= -1e-12     # has the foot been at or above the floor?
     min_n = normal_force(y, f, p)
     min_clear = np.inf       # smallest interior local minimum of h_sw
-    max_h = g_prev           # largest h_sw seen (used when there is no interior minimum)
+    max_h = hs_prev          # largest h_sw seen (used when there is no interior minimum)
     status = STATUS_MAX_TIME
     if not (min_n > 0.0):
         status = STATUS_LIFTOFF
@@ -367,7 +379,8 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
             status = STATUS_NONFINITE
             t_fail = t + h
             break
-        g_new = foot_height(y_new, p)
+        hs_new = foot_height(y_new, p)
+        g_new = hs_new + floor
         gd_new = foot_height_rate(y_new, p)
         # Interior extrema of h_sw within this step (dense output only when needed).
         # Crossings and extrema of h_sw inside this step.  The event is armed once the
@@ -391,23 +404,30 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         if have_Fd:
             if has_min:
                 s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
-                h_x = _dense_h(Fd, y, s_x, p, 0)
-                min_clear = min(min_clear, h_x)
+                hs_x = _dense_h(Fd, y, s_x, p, 0)
+                h_x = hs_x + floor
+                min_clear = min(min_clear, hs_x)
                 if h_x <= 0.0 and g_prev > 0.0:
-                    s_c = _root_on_dense(Fd, y, p, 0, 0.0, s_x, g_prev, h_x)
+                    s_c = _root_on_dense(Fd, y, p, 0, 0.0, s_x, g_prev, h_x, floor)
                     s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
             elif has_max:
                 s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
-                h_x = _dense_h(Fd, y, s_x, p, 0)
-                max_h = max(max_h, h_x)
+                hs_x = _dense_h(Fd, y, s_x, p, 0)
+                h_x = hs_x + floor
+                max_h = max(max_h, hs_x)
+                if not risen and h_x <= 0.0:
+                    # Turns down without having risen to the (raised) floor: a trip.
+                    status = STATUS_TRIP
+                    t_fail = t + s_x * h
+                    break
                 if g_new <= 0.0 and h_x > 0.0:
-                    s_c = _root_on_dense(Fd, y, p, 0, s_x, 1.0, h_x, g_new)
+                    s_c = _root_on_dense(Fd, y, p, 0, s_x, 1.0, h_x, g_new, floor)
                     s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
                 elif g_new <= 0.0 and armed:
                     # Started on the ground and never rose above it: it touches at once.
                     s_event = _crossing_event(Fd, y, s_x, allow_scuff, xs)
             elif crossing and g_prev > 0.0:
-                s_c = _root_on_dense(Fd, y, p, 0, 0.0, 1.0, g_prev, g_new)
+                s_c = _root_on_dense(Fd, y, p, 0, 0.0, 1.0, g_prev, g_new, floor)
                 s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
         if s_event <= 1.0:
             # Polish: recompute the state at the event by a fresh step from y (no larger
@@ -419,7 +439,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
                 _rk_step(mode, y, f, dt, p, K, y_event, f_event, W, tmp)
                 nfev += N_STAGES
                 dt_used = dt
-                ge = foot_height(y_event, p)
+                ge = foot_height(y_event, p) + floor
                 gde = foot_height_rate(y_event, p)
                 if abs(ge) <= 1e-14 or not (gde < 0.0):
                     break
@@ -457,7 +477,8 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         mn = normal_force(y, f, p)
         if mn < min_n:
             min_n = mn
-        max_h = max(max_h, g_new)
+        max_h = max(max_h, hs_new)
+        risen = risen or g_new > 0.0
         g_prev = g_new
         gd_prev = gd_new
         if not (mn > 0.0):

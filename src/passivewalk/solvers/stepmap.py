@@ -41,6 +41,7 @@ STATUS_NAMES = {
     I.STATUS_TENSILE_IMPULSE: "tensile_impulse",
     I.STATUS_EVENT_FAILED: "event_location_failed",
     I.STATUS_IMPACT_FAILED: "impact_failed",
+    I.STATUS_TRIP: "trip",
 }
 
 # Extra info slots written by the step kernels after the stance phase's.
@@ -119,14 +120,15 @@ def _step_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, 
     J = np.empty((0, 0))
     # run-time values, not literals: the one compiled signature of ``_step_kernel`` serves
     return _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
-                        info, rec_t, rec_y, rec_F, np.int64(0), np.bool_(True), allow_scuff)
+                        info, rec_t, rec_y, rec_F, np.int64(0), np.bool_(True), allow_scuff,
+                        np.float64(0.0))
 
 
 def _step_core_dense(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, info,
                      rec_t, rec_y, rec_F, allow_scuff):
     """``_step_core`` that also records the dense output (``integrator.stance``'s rec_F)."""
     return _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out,
-                        _NO_JAC, info, rec_t, rec_y, rec_F, 0, True, allow_scuff)
+                        _NO_JAC, info, rec_t, rec_y, rec_F, 0, True, allow_scuff, 0.0)
 
 
 def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
@@ -137,14 +139,16 @@ def _step_jac_core(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_o
     for tests only).  Returns the status.
     """
     return _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J,
-                        info, _NO_REC_T, _NO_REC_Y, _NO_DENSE, mode, saltation, allow_scuff)[0]
+                        info, _NO_REC_T, _NO_REC_Y, _NO_DENSE, mode, saltation, allow_scuff,
+                        0.0)[0]
 
 
 @jit
 def _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out, J, info,
-                 rec_t, rec_y, rec_F, mode, saltation, allow_scuff):
+                 rec_t, rec_y, rec_F, mode, saltation, allow_scuff, floor):
     """One step map; with ``mode`` 1 also its exact Jacobian J (8, 8): variational flow,
-    saltation, impact.  Returns (status, number of recorded states).
+    saltation, impact.  Returns (status, number of recorded states).  ``floor``: the
+    swing foot lands on a floor that much below the stance plane (``integrator.stance``).
 
     One kernel for both (``mode`` 0: the state alone, recording up to len(rec_t)
     accepted states and, if rec_F has room, the dense output): every separately
@@ -176,7 +180,7 @@ def _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out
     y_ev = np.empty(n)
     f_ev = np.empty(n)
     st, nrec = I.stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, np.inf,
-                        y_ev, f_ev, info, rec_t, rec_y, rec_F, allow_scuff)
+                        y_ev, f_ev, info, rec_t, rec_y, rec_F, allow_scuff, floor)
     info[INFO_HIP] = hip_height(y_ev, p)
     if st != I.STATUS_OK:
         for i in range(N_STATE):
@@ -315,6 +319,9 @@ def _reason(status: int, info: np.ndarray, opts: Options, ground_tol: float) -> 
     tf = info[I.INFO_T_FAIL]
     if status == I.STATUS_OK:
         return f"heelstrike at t={t:.6g}"
+    if status == I.STATUS_TRIP:
+        return (f"trip: the swing foot turned down at t={tf:.4g} before rising to the floor "
+                f"(highest h_sw {info[I.INFO_MAX_H]:.4g})")
     if status == I.STATUS_INVALID:
         h0, hd0 = info[INFO_H0], info[INFO_HD0]
         if not np.isfinite(h0):
@@ -397,30 +404,33 @@ class Walker:
         return (self._p, o.rtol, o.atol, o.t_max, o.max_steps, o.hip_min,
                 o.ground_tol if ground_tol is None else ground_tol)
 
-    def step(self, x, *, ground_tol: float | None = None, record: int = 0) -> StepResult:
-        """One step map from post-heelstrike state x (8,).  ``record`` > 0 keeps up to
-        that many accepted integrator states in ``details['t']``, ``details['x']``."""
+    def step(self, x, *, h: float = 0.0, ground_tol: float | None = None,
+             record: int = 0) -> StepResult:
+        """One step map from post-heelstrike state x (8,) onto a floor h (l) below the
+        stance plane (h < 0: above it; ``integrator.stance``).  ``record`` > 0 keeps up
+        to that many accepted integrator states in ``details['t']``, ``details['x']``."""
         x = _as_state(x)
         x_out = np.empty(N_STATE)
         info = np.empty(N_STEP_INFO)
         rt = np.empty(record)
         ry = np.empty((record, N_STATE))
         st, nrec = _step_kernel(x, *self._args(ground_tol), x_out, _NO_JAC, info, rt, ry,
-                                _NO_DENSE, 0, True, self.options.allow_scuff)
+                                _NO_DENSE, 0, True, self.options.allow_scuff, float(h))
         res = _make_result(st, x_out, info, self.options, None, ground_tol)
         if record:
             res.details["t"] = rt[:nrec].copy()
             res.details["x"] = ry[:nrec].copy()
         return res
 
-    def step_jacobian(self, x, *, ground_tol: float | None = None) -> StepResult:
-        """Step map and its exact Jacobian (variational equations + saltation + impact)."""
+    def step_jacobian(self, x, *, h: float = 0.0, ground_tol: float | None = None) -> StepResult:
+        """Step map onto a floor h below the stance plane and its exact Jacobian ∂P/∂x
+        (variational equations + saltation + impact)."""
         x = _as_state(x)
         x_out = np.empty(N_STATE)
         J = np.empty((N_STATE, N_STATE))
         info = np.empty(N_STEP_INFO)
         st, _n = _step_kernel(x, *self._args(ground_tol), x_out, J, info, _NO_REC_T, _NO_REC_Y,
-                              _NO_DENSE, 1, True, self.options.allow_scuff)
+                              _NO_DENSE, 1, True, self.options.allow_scuff, float(h))
         return _make_result(st, x_out, info, self.options, J if st == I.STATUS_OK else None,
                             ground_tol)
 
