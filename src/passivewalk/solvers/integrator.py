@@ -293,8 +293,9 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
     floor : h, the height of the floor below the stance plane (l; < 0: above it),
         parallel to it.  The event is the first downward crossing of h_sw = -h at a
         point where h_sw has been above -h (counted even mid-swing); a foot that
-        starts below -h (beyond 1e-12) must first rise above it, and one whose
-        height turns down before it does is a trip (STATUS_TRIP).  Clearances
+        starts below -h (beyond 1e-12) must first rise above it; one that comes back
+        down to the stance plane (h_sw = 0) before it has is a trip (STATUS_TRIP, at
+        the end of that integrator step).  Clearances
         (INFO_MIN_CLEAR, INFO_MAX_H) stay measured from the stance plane.  h = 0 is
         the stance plane itself, bit for bit (x + 0.0 == x).
 
@@ -393,6 +394,8 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         has_min = gd_prev < 0.0 <= gd_new
         has_max = gd_prev > 0.0 >= gd_new
         s_event = 2.0
+        hs_top = -np.inf         # h_sw at an interior maximum of this step, if any
+        hs_bottom = hs_new       # the lowest of h_sw at this step's end and interior minimum
         have_Fd = crossing or has_min or has_max
         recording = 0 < n_rec <= m_dense and n_rec < m_rec
         if have_Fd or recording:
@@ -407,6 +410,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
                 hs_x = _dense_h(Fd, y, s_x, p, 0)
                 h_x = hs_x + floor
                 min_clear = min(min_clear, hs_x)
+                hs_bottom = min(hs_bottom, hs_x)
                 if h_x <= 0.0 and g_prev > 0.0:
                     s_c = _root_on_dense(Fd, y, p, 0, 0.0, s_x, g_prev, h_x, floor)
                     s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
@@ -415,11 +419,7 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
                 hs_x = _dense_h(Fd, y, s_x, p, 0)
                 h_x = hs_x + floor
                 max_h = max(max_h, hs_x)
-                if not risen and h_x <= 0.0:
-                    # Turns down without having risen to the (raised) floor: a trip.
-                    status = STATUS_TRIP
-                    t_fail = t + s_x * h
-                    break
+                hs_top = hs_x
                 if g_new <= 0.0 and h_x > 0.0:
                     s_c = _root_on_dense(Fd, y, p, 0, s_x, 1.0, h_x, g_new, floor)
                     s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
@@ -429,6 +429,11 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
             elif crossing and g_prev > 0.0:
                 s_c = _root_on_dense(Fd, y, p, 0, 0.0, 1.0, g_prev, g_new, floor)
                 s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
+        if s_event > 1.0 and not risen and hs_bottom <= 0.0 and (hs_prev > 0.0 or hs_top > 0.0):
+            # Back down to the stance plane without having risen to the (raised) floor.
+            status = STATUS_TRIP
+            t_fail = t + h
+            break
         if s_event <= 1.0:
             # Polish: recompute the state at the event by a fresh step from y (no larger
             # than the accepted one), and correct the event time by Newton on h_sw.
@@ -478,7 +483,8 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
         if mn < min_n:
             min_n = mn
         max_h = max(max_h, hs_new)
-        risen = risen or g_new > 0.0
+        risen = risen or g_new > 0.0 or hs_top + floor > 0.0
+        hs_prev = hs_new
         g_prev = g_new
         gd_prev = gd_new
         if not (mn > 0.0):

@@ -320,8 +320,8 @@ def _reason(status: int, info: np.ndarray, opts: Options, ground_tol: float) -> 
     if status == I.STATUS_OK:
         return f"heelstrike at t={t:.6g}"
     if status == I.STATUS_TRIP:
-        return (f"trip: the swing foot turned down at t={tf:.4g} before rising to the floor "
-                f"(highest h_sw {info[I.INFO_MAX_H]:.4g})")
+        return (f"trip: the swing foot came back down to the stance plane by t={tf:.4g} "
+                f"without rising to the floor (highest h_sw {info[I.INFO_MAX_H]:.4g})")
     if status == I.STATUS_INVALID:
         h0, hd0 = info[INFO_H0], info[INFO_HD0]
         if not np.isfinite(h0):
