@@ -1,0 +1,92 @@
+"""The floor-height step map's extras: the recorded stance, ∂P/∂h and the step length.
+
+``Walker.step(x, h=h)`` is the step map P(x; h) onto a floor h below the stance
+plane (``integrator.stance``).  Here:
+
+* :func:`record_floor_stance`: that step with its 7th-order dense output.
+* :func:`floor_derivative`: B = ∂P/∂h exactly, from the pre-impact state x⁻.
+  The event is h_sw(x) + h = 0, so moving the floor down by dh delays the
+  heelstrike by dt* = −dh / ḣ_sw(x⁻) (ḣ_sw < 0 there: a later event); the
+  pre-impact state moves by f(x⁻) dt*, and the impact-and-mirror map carries
+  that through: B = D_impact(x⁻) · f(x⁻) · (−1/ḣ_sw(x⁻)).  The impact map itself
+  does not depend on h (it depends on the configuration only).
+* :func:`step_length`: s, the displacement along the slope's x axis (l) from the
+  stance contact point at the start of the step to the new one at heelstrike.
+  The stance foot rolls, so s = x-component of [∫₀ᵀ v_C dt + (C − contact)(0)
+  − (C − contact)(T) + (P_B − contact)(T)], C the stance foot's circle centre
+  and P_B the swing foot's lowest point (``dynamics.points``, ``velocities``);
+  the integral by 8-point Gauss–Legendre on each integrator step's dense output
+  (error far below the integrator's tolerance).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from passivewalk.model.dynamics import N_STATE, foot_height_rate, points, rhs, velocities
+from passivewalk.model.impact import impact_jacobian
+from passivewalk.solvers import integrator as I
+from passivewalk.solvers.metrics import DenseStance
+from passivewalk.solvers.stepmap import N_STEP_INFO, StepResult, _make_result, _step_kernel
+
+__all__ = ["record_floor_stance", "floor_derivative", "step_length"]
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
+_NO_JAC = np.empty((0, 0))
+
+
+def record_floor_stance(walker, x, h: float = 0.0) -> tuple[StepResult, DenseStance]:
+    """The step from x (8,) onto a floor h (l) below the stance plane, recording the
+    dense output (ground tolerance off: any start height).  Returns (StepResult,
+    DenseStance); on success the last recorded state is the pre-impact state x⁻."""
+    o = walker.options
+    m = o.max_steps + 2
+    x = np.ascontiguousarray(np.asarray(x, dtype=np.float64))
+    x_out, info = np.empty(N_STATE), np.empty(N_STEP_INFO)
+    rt, ry = np.empty(m), np.empty((m, N_STATE))
+    rF = np.empty((m - 1, I.N_DENSE, N_STATE))
+    st, nrec = _step_kernel(x, *walker._args(np.inf), x_out, _NO_JAC, info, rt, ry, rF, 0, True,
+                            o.allow_scuff, float(h))
+    res = _make_result(st, x_out, info, o, None, np.inf)
+    ds = DenseStance(rt[:nrec].copy(), ry[:nrec].copy(), rF[:max(nrec - 1, 0)].copy(),
+                     walker.params.as_array())
+    return res, ds
+
+
+def floor_derivative(x_pre, p) -> np.ndarray:
+    """B = ∂P/∂h (8,) per unit floor height (l) at the pre-impact state x_pre (8,):
+    D_impact(x⁻) · f(x⁻) · (−1/ḣ_sw(x⁻)) (the saltation term of the event h_sw = −h)."""
+    x = np.ascontiguousarray(np.asarray(x_pre, dtype=np.float64))
+    p = np.ascontiguousarray(p, dtype=np.float64)
+    f = np.empty(N_STATE)
+    rhs(x, p, f)
+    DI = np.empty((N_STATE, N_STATE))
+    impact_jacobian(x, p, DI)
+    return DI @ f * (-1.0 / foot_height_rate(x, p))
+
+
+def _contact_velocity_x(x, p, vel) -> float:
+    x = np.ascontiguousarray(x)
+    velocities(np.ascontiguousarray(x[:4]), np.ascontiguousarray(x[4:]), p, vel)
+    return float(vel[0, 0])
+
+
+def step_length(ds: DenseStance) -> float:
+    """s (l): x-displacement in the slope frame from the stance contact point at the
+    start of the recorded stance to the new contact point (the swing foot's lowest
+    point) at its end.  Needs a successful step's recording (last state = x⁻)."""
+    p = ds.p
+    vel = np.empty((3, 5))
+    xs = np.empty(N_STATE)
+    disp = 0.0
+    for j in range(len(ds.F)):
+        dt = ds.t[j + 1] - ds.t[j]
+        acc = 0.0
+        for node, wgt in zip(_GL_NODES, _GL_WEIGHTS):
+            I.dense_eval(ds.F[j], ds.y[j], 0.5 * (node + 1.0), xs, N_STATE)
+            acc += wgt * _contact_velocity_x(xs, p, vel)
+        disp += 0.5 * dt * acc
+    pts0, ptsT = np.empty((3, 7)), np.empty((3, 7))
+    points(np.ascontiguousarray(ds.y[0, :4]), p, pts0)
+    points(np.ascontiguousarray(ds.y[-1, :4]), p, ptsT)
+    return float(disp + pts0[0, 0] - ptsT[0, 0] + ptsT[0, 6])
