@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from passivewalk.model.dynamics import N_STATE, foot_height_rate, points, rhs, velocities
+from passivewalk.model.dynamics import N_STATE, foot_height_rate, jit, points, rhs, velocities
 from passivewalk.model.impact import impact_jacobian
 from passivewalk.solvers import integrator as I
 from passivewalk.solvers.metrics import DenseStance
@@ -65,10 +65,20 @@ def floor_derivative(x_pre, p) -> np.ndarray:
     return DI @ f * (-1.0 / foot_height_rate(x, p))
 
 
-def _contact_velocity_x(x, p, vel) -> float:
-    x = np.ascontiguousarray(x)
-    velocities(np.ascontiguousarray(x[:4]), np.ascontiguousarray(x[4:]), p, vel)
-    return float(vel[0, 0])
+@jit
+def _roll_x(F, y, t, p, nodes, weights):
+    """∫ v_C,x dt over the recorded steps: Gauss–Legendre on each step's dense output."""
+    vel = np.empty((3, 5))
+    xs = np.empty(N_STATE)
+    disp = 0.0
+    for j in range(F.shape[0]):
+        acc = 0.0
+        for k in range(nodes.shape[0]):
+            I.dense_eval(F[j], y[j], 0.5 * (nodes[k] + 1.0), xs, N_STATE)
+            velocities(xs[:4].copy(), xs[4:].copy(), p, vel)
+            acc += weights[k] * vel[0, 0]
+        disp += 0.5 * (t[j + 1] - t[j]) * acc
+    return disp
 
 
 def step_length(ds: DenseStance) -> float:
@@ -76,16 +86,7 @@ def step_length(ds: DenseStance) -> float:
     start of the recorded stance to the new contact point (the swing foot's lowest
     point) at its end.  Needs a successful step's recording (last state = x⁻)."""
     p = ds.p
-    vel = np.empty((3, 5))
-    xs = np.empty(N_STATE)
-    disp = 0.0
-    for j in range(len(ds.F)):
-        dt = ds.t[j + 1] - ds.t[j]
-        acc = 0.0
-        for node, wgt in zip(_GL_NODES, _GL_WEIGHTS):
-            I.dense_eval(ds.F[j], ds.y[j], 0.5 * (node + 1.0), xs, N_STATE)
-            acc += wgt * _contact_velocity_x(xs, p, vel)
-        disp += 0.5 * dt * acc
+    disp = _roll_x(ds.F, ds.y, ds.t, p, _GL_NODES, _GL_WEIGHTS)
     pts0, ptsT = np.empty((3, 7)), np.empty((3, 7))
     points(np.ascontiguousarray(ds.y[0, :4]), p, pts0)
     points(np.ascontiguousarray(ds.y[-1, :4]), p, ptsT)
