@@ -1,6 +1,8 @@
 """The walker's gait sensitivity norm for the floor-height disturbance (issue 21).
 
     PYTHONPATH=src python benchmarks/gait_sensitivity.py [PRESET]   # one JSON line
+    PYTHONPATH=src python benchmarks/gait_sensitivity.py --optimum OPT.json
+        # the gait of `passivewalk optimize --json > OPT.json` (its params and state)
 
 Prints max|lambda|, GSN whole and per indicator (tau, s), B = dP/dh, C, D, the
 indicators at q*, the central differences' relative change from delta to 2 delta,
@@ -11,15 +13,22 @@ import numpy as np
 from passivewalk import Walker, find_fixed_point, get_preset
 from passivewalk.analyses.robustness.linear import gait_sensitivity_norm
 from passivewalk.analyses.robustness.sensitivity import floor_sensitivity
-pre = get_preset(sys.argv[1] if len(sys.argv) > 1 else "coleman2001")
-w = Walker(pre.params)
-fp = find_fixed_point(w, np.array(pre.state))
+from passivewalk.model.parameters import Parameters
+if sys.argv[1:2] == ["--optimum"]:
+    opt = json.load(open(sys.argv[2]))
+    name, params, state = sys.argv[2], Parameters(**opt["params"]), np.array(opt["state"])
+else:
+    name = sys.argv[1] if len(sys.argv) > 1 else "coleman2001"
+    pre = get_preset(name)
+    params, state = pre.params, np.array(pre.state)
+w = Walker(params)
+fp = find_fixed_point(w, state)
 floor_sensitivity(w, fp.state)                       # compile / load
 t0 = time.perf_counter()
 fs = floor_sensitivity(w, fp.state)
 sec = time.perf_counter() - t0
 gs = gait_sensitivity_norm(fp.jacobian, fs.B, fs.C, fs.D)
-print(json.dumps({"preset": pre.name if hasattr(pre, "name") else sys.argv[1:],
+print(json.dumps({"gait": name, "status": fp.status,
                   "max_abs_eigenvalue": float(np.max(np.abs(fp.eigenvalues))),
                   "gsn": gs.gsn, "gsn_tau": gs.parts[0], "gsn_s": gs.parts[1],
                   "tau": fs.g[0], "s": fs.g[1], "B": fs.B.tolist(), "C": fs.C.tolist(),
