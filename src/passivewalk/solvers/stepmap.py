@@ -407,8 +407,10 @@ class Walker:
     def step(self, x, *, h: float = 0.0, ground_tol: float | None = None,
              record: int = 0) -> StepResult:
         """One step map from post-heelstrike state x (8,) onto a floor h (l) below the
-        stance plane (h < 0: above it; ``integrator.stance``).  ``record`` > 0 keeps up
-        to that many accepted integrator states in ``details['t']``, ``details['x']``."""
+        stance plane (h < 0: above it; ``integrator.stance``).  The next step's swing
+        foot then starts at h_sw = h: walk on with ``ground_tol=np.inf``.  ``record``
+        > 0 keeps up to that many accepted integrator states in ``details['t']``,
+        ``details['x']``."""
         x = _as_state(x)
         x_out = np.empty(N_STATE)
         info = np.empty(N_STEP_INFO)

@@ -118,3 +118,16 @@ def test_step_length_is_the_distance_between_footprints(walker, gait, preset):
     # the trajectory's new contact point: trapezoid-rule contact roll, error ~1e-6
     assert s == pytest.approx(tr.points[-1][0, 6] - tr.origin[0][0], abs=1e-5)
     assert 0.2 < s < 0.3
+
+
+@pytest.mark.parametrize("h", [3e-3, -2e-3])
+def test_after_a_floor_step_the_old_stance_foot_is_h_above_the_new_stance_plane(walker, gait, h):
+    from passivewalk.model.dynamics import foot_height
+    p = walker.params.as_array()
+    x1 = walker.step(gait.state, h=h).state
+    # geometry of the impact: the new contact is h below the old stance plane
+    assert foot_height(x1, p) == pytest.approx(h, abs=1e-14)
+    # walking on from there needs no ground tolerance (the foot starts off the plane)
+    assert walker.step(x1, ground_tol=np.inf).success
+    if h < 0:
+        assert walker.step(x1).status == "invalid_state"
