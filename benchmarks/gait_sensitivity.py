@@ -6,7 +6,9 @@
 
 Prints max|lambda|, GSN whole and per indicator (tau, s), B = dP/dh, C, D, the
 indicators at q*, the central differences' relative change from delta to 2 delta,
-and the seconds of floor_sensitivity (16 + 2 recorded steps: C and D_s at delta, 2 delta).
+and the best of 10 timings (s) of floor_sensitivity (18 recorded steps: q*, C and D_s at
+delta and 2 delta), of floor_sensitivity(check=False) (10 steps) and of find_fixed_point
+from q* (Newton, exact Jacobian).
 """
 import json, sys, time
 import numpy as np
@@ -23,14 +25,24 @@ else:
     params, state = pre.params, np.array(pre.state)
 w = Walker(params)
 fp = find_fixed_point(w, state)
-floor_sensitivity(w, fp.state)                       # compile / load
-t0 = time.perf_counter()
-fs = floor_sensitivity(w, fp.state)
-sec = time.perf_counter() - t0
+fs = floor_sensitivity(w, fp.state)                  # compile / load
+
+
+def best(f, n=10):
+    ts = []
+    for _ in range(n):
+        t0 = time.perf_counter(); f(); ts.append(time.perf_counter() - t0)
+    return min(ts)
+
+
+sec = best(lambda: floor_sensitivity(w, fp.state))
+sec_nocheck = best(lambda: floor_sensitivity(w, fp.state, check=False))
+sec_fp = best(lambda: find_fixed_point(w, fp.state))
 gs = gait_sensitivity_norm(fp.jacobian, fs.B, fs.C, fs.D)
 print(json.dumps({"gait": name, "status": fp.status,
                   "max_abs_eigenvalue": float(np.max(np.abs(fp.eigenvalues))),
                   "gsn": gs.gsn, "gsn_tau": gs.parts[0], "gsn_s": gs.parts[1],
                   "tau": fs.g[0], "s": fs.g[1], "B": fs.B.tolist(), "C": fs.C.tolist(),
                   "D": fs.D.tolist(), "fd_step": fs.fd_step, "fd_change": fs.fd_change,
-                  "seconds": sec}))
+                  "seconds": sec, "seconds_no_check": sec_nocheck,
+                  "seconds_fixed_point": sec_fp}))

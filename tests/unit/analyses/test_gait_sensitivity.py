@@ -43,6 +43,10 @@ def test_central_differences_converged(walker, gait, floor_lin):
     # O(delta^2): at 100x the step the estimate moves by far more than at 2x
     assert np.max(np.abs(coarse.C - floor_lin.C)) / np.max(np.abs(floor_lin.C)) > floor_lin.fd_change
     assert np.allclose(coarse.C, floor_lin.C, rtol=0, atol=1e-3)
+    # without the check: the same delta estimates, no change measured
+    fast = floor_sensitivity(walker, gait.state, check=False)
+    assert np.array_equal(fast.C, floor_lin.C) and np.array_equal(fast.D, floor_lin.D)
+    assert np.isnan(fast.fd_change)
 
 
 def test_step_length_derivative_in_h_matches_the_chain_through_the_event(walker, gait, floor_lin):

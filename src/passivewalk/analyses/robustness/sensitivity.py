@@ -80,29 +80,36 @@ def _central(fun, n: int, step: float) -> np.ndarray:
     return np.stack(cols, axis=1)
 
 
-def floor_sensitivity(walker, q_star, fd_step: float = FD_STEP) -> FloorSensitivity:
-    """B, C, D of :class:`FloorSensitivity` at the fixed point q_star (8,)."""
+def floor_sensitivity(walker, q_star, fd_step: float = FD_STEP,
+                      check: bool = True) -> FloorSensitivity:
+    """B, C, D of :class:`FloorSensitivity` at the fixed point q_star (8,).  ``check``
+    False skips the differences at 2δ (half the cost; fd_change is then NaN)."""
     q = np.asarray(q_star, dtype=float)
     nan8 = np.full(N_STATE, np.nan)
     try:
         g, x_pre = gait_indicators(walker, q)
         p = walker.params.as_array()
         B = floor_derivative(x_pre, p)
-        C2, C1 = (_central(lambda e: gait_indicators(walker, q + e)[0], N_STATE, d)
-                  for d in (2 * fd_step, fd_step))
-        Ds2, Ds1 = (_central(lambda e: gait_indicators(walker, q, e[0])[0][1:], 1, d)[0, 0]
-                    for d in (2 * fd_step, fd_step))
+        steps = (2 * fd_step, fd_step) if check else (fd_step,)
+        Cs = [_central(lambda e: gait_indicators(walker, q + e)[0], N_STATE, d) for d in steps]
+        Ds = [_central(lambda e: gait_indicators(walker, q, e[0])[0][1:], 1, d)[0, 0]
+              for d in steps]
     except _StepFailed as exc:
         status, reason = exc.args
         nan = float("nan")
         return FloorSensitivity(np.full(2, nan), nan8, np.full((2, N_STATE), nan),
                                 np.full(2, nan), fd_step, nan, status, reason)
+    C1, Ds1 = Cs[-1], Ds[-1]
     D = np.array([-1.0 / foot_height_rate(np.ascontiguousarray(x_pre), p), Ds1])
-    change = max(np.max(np.abs(C2 - C1)) / np.max(np.abs(C1)), abs(Ds2 - Ds1) / abs(Ds1))
+    change = float("nan")
+    if check:
+        change = max(np.max(np.abs(Cs[0] - C1)) / np.max(np.abs(C1)),
+                     abs(Ds[0] - Ds1) / abs(Ds1))
     return FloorSensitivity(g, B, C1, D, fd_step, float(change))
 
 
-def gait_sensitivity(walker, fixed_point, fd_step: float = FD_STEP) -> GaitSensitivity:
+def gait_sensitivity(walker, fixed_point, fd_step: float = FD_STEP,
+                     check: bool = True) -> GaitSensitivity:
     """GSN of the walker's gait at ``fixed_point`` (a FixedPointResult: state q*,
     jacobian J) for the floor-height disturbance and indicators (τ, s), whole and per
     indicator (``linear.gait_sensitivity_norm``).  A failed fixed point or step gives
@@ -111,7 +118,7 @@ def gait_sensitivity(walker, fixed_point, fd_step: float = FD_STEP) -> GaitSensi
     if not fixed_point.success or fixed_point.jacobian is None:
         return GaitSensitivity(nan, (nan, nan), INDICATORS, "all", "no_fixed_point",
                                f"no fixed point: {fixed_point.reason}")
-    fs = floor_sensitivity(walker, fixed_point.state, fd_step)
+    fs = floor_sensitivity(walker, fixed_point.state, fd_step, check)
     if fs.status != "ok":
         return GaitSensitivity(nan, (nan, nan), INDICATORS, "all", fs.status, fs.reason)
     return gait_sensitivity_norm(fixed_point.jacobian, fs.B, fs.C, fs.D)
