@@ -6,8 +6,8 @@
 
 Prints max|lambda|, GSN whole and per indicator (tau, s), B = dP/dh, C, D, the
 indicators at q*, the central differences' relative change from delta to 2 delta,
-and the best of 10 timings (s) of floor_sensitivity (18 recorded steps: q*, C and D_s at
-delta and 2 delta), of floor_sensitivity(check=False) (10 steps) and of find_fixed_point
+and the best of 10 timings (s) of floor_sensitivity (37 recorded steps: q*, then +-delta and
++-2 delta in 8 state directions and in h), of floor_sensitivity(check=False) (19 steps) and of find_fixed_point
 from q* (Newton, exact Jacobian).
 """
 import json, sys, time
