@@ -10,7 +10,7 @@ import pytest
 from passivewalk.solvers.floor import floor_derivative, record_floor_stance, step_length
 
 #: today's step map (before the floor height existed), captured at commit 94b252d by
-#: running the same states through Walker.step and Walker.step_jacobian (hex floats)
+#: scripts/capture_stepmap_reference.py (Walker.step and step_jacobian, hex floats)
 REFERENCE = Path(__file__).parent / "data" / "stepmap_h0_reference.json"
 
 
