@@ -7,6 +7,7 @@ import pytest
 from passivewalk.analyses.robustness.linear import gait_sensitivity_norm
 from passivewalk.analyses.robustness.sensitivity import (floor_sensitivity, gait_indicators,
                                                          gait_sensitivity)
+from passivewalk.solvers.floor import record_floor_stance, step_length
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +50,7 @@ def test_central_differences_converged(walker, gait, floor_lin):
     assert np.isnan(fast.fd_change)
 
 
-def test_step_length_derivative_in_h_matches_the_chain_through_the_event(walker, gait, floor_lin):
+def test_one_sided_differences_in_h_agree_with_D(walker, gait, floor_lin):
     # s(q*; h) - s(q*; 0) for small h is D_s h: the same number from a one-sided check
     g0 = floor_lin.g
     h = 1e-6
@@ -62,3 +63,12 @@ def test_failed_step_is_a_status(walker, gait):
     fs = floor_sensitivity(walker, bad)
     assert fs.status == "scuff" and "mid-swing" in fs.reason and np.isnan(fs.B).all()
 
+
+def test_step_length_is_the_distance_between_footprints(walker, gait, preset):
+    from passivewalk.analyses.trajectory import simulate_gait
+    res, ds = record_floor_stance(walker, gait.state)
+    s = step_length(ds)
+    tr = simulate_gait(preset.params, gait.state, 1)
+    # the trajectory's new contact point: trapezoid-rule contact roll, error ~1e-6
+    assert s == pytest.approx(tr.points[-1][0, 6] - tr.origin[0][0], abs=1e-5)
+    assert 0.2 < s < 0.3

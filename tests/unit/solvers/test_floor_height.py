@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from passivewalk.solvers.floor import floor_derivative, record_floor_stance, step_length
+from passivewalk.solvers.floor import floor_derivative, record_floor_stance
 
 #: today's step map (before the floor height existed), captured at commit 94b252d by
 #: scripts/capture_stepmap_reference.py (Walker.step and step_jacobian, hex floats)
@@ -108,16 +108,6 @@ def test_small_floor_heights_are_continuous(walker, gait):
         if prev is not None:
             assert d < prev
         prev = d
-
-
-def test_step_length_is_the_distance_between_footprints(walker, gait, preset):
-    from passivewalk.analyses.trajectory import simulate_gait
-    res, ds = record_floor_stance(walker, gait.state)
-    s = step_length(ds)
-    tr = simulate_gait(preset.params, gait.state, 1)
-    # the trajectory's new contact point: trapezoid-rule contact roll, error ~1e-6
-    assert s == pytest.approx(tr.points[-1][0, 6] - tr.origin[0][0], abs=1e-5)
-    assert 0.2 < s < 0.3
 
 
 @pytest.mark.parametrize("h", [3e-3, -2e-3])
