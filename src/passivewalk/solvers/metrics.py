@@ -311,11 +311,13 @@ def state_range(ds: DenseStance, *, n_sample: int = 8,
     return lo, hi
 
 
-def record_stance(walker, x, *, max_records: int | None = None):
-    """Run one step from x, recording the dense output (``Walker.step`` with ``dense``).
+def record_stance(walker, x, *, h: float = 0.0, max_records: int | None = None):
+    """Run one step from x onto a floor h (l) below the stance plane, recording the dense
+    output (``Walker.step`` with ``dense``; ground tolerance off: any start height).
     Returns (StepResult, DenseStance)."""
     m = (walker.options.max_steps + 2) if max_records is None else max_records
-    res = walker.step(np.asarray(x, dtype=np.float64), ground_tol=np.inf, record=m, dense=True)
+    res = walker.step(np.asarray(x, dtype=np.float64), h=h, ground_tol=np.inf, record=m,
+                      dense=True)
     ds = DenseStance(res.details["t"], res.details["x"], res.details["F"],
                      walker.params.as_array())
     return res, ds
