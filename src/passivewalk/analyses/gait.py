@@ -46,7 +46,7 @@ def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = N
                options: Options | None = None, jacobian: str = "exact",
                fd_step: float = DEFAULT_FD_STEP, guess=None, progress=None, tol: float = 1e-12,
                max_rel_step: float = 0.02, min_ds: float = 1e-4,
-               metrics: bool = False) -> GaitSolution:
+               metrics: bool = False, state=None) -> GaitSolution:
     """The gait of ``preset`` with ``changes`` applied.
 
     Without changes: Newton from the preset's printed q*.  With changes: Newton
@@ -60,21 +60,37 @@ def solve_gait(preset: str = "coleman2001", changes: dict[str, float] | None = N
     (continuation's first relative step and smallest path step): as in
     :func:`passivewalk.solvers.continuation.continue_gait`.
     ``metrics=True`` locates the final gait's contact loads (``fixed_point.metrics``).
+    ``state`` (8,): Newton from it at the changed parameters themselves, without
+    continuation (``guess`` is then unused).
     """
-    sol = _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress,
-                      tol, max_rel_step, min_ds)
+    if state is not None:
+        sol = _solve_from_state(preset, changes, options, jacobian, fd_step, tol, state)
+    else:
+        sol = _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress,
+                          tol, max_rel_step, min_ds)
     if metrics and sol.status == "ok":
         fp = with_metrics(Walker(sol.params, options or Options()), sol.fixed_point)
         sol = GaitSolution(sol.params, fp, sol.continuation)
     return sol
 
 
-def _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress,
-                tol, max_rel_step, min_ds) -> GaitSolution:
+def _changed(preset, changes):
     pre = get_preset(preset)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterWarning)
-        params = pre.params.replace(**(changes or {}))
+        return pre, pre.params.replace(**(changes or {}))
+
+
+def _solve_from_state(preset, changes, options, jacobian, fd_step, tol, state) -> GaitSolution:
+    params = _changed(preset, changes)[1]
+    fp = find_fixed_point(Walker(params, options or Options()), np.asarray(state, dtype=float),
+                          tol=tol, jacobian=jacobian, fd_step=fd_step)
+    return GaitSolution(params, fp, None)
+
+
+def _solve_gait(preset, changes, options, jacobian, fd_step, guess, progress,
+                tol, max_rel_step, min_ds) -> GaitSolution:
+    pre, params = _changed(preset, changes)
     options = options or Options()
 
     def make(p):

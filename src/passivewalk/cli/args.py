@@ -7,11 +7,16 @@ command modules it registers (cli/branch.py), which import it, not each other.
 from __future__ import annotations
 
 import argparse
+import math
 
+import numpy as np
+
+from passivewalk.model.names import STATE_NAMES
 from passivewalk.model.parameters import PARAM_NAMES, parse_assignment
 from passivewalk.solvers.options import Options
 
-__all__ = ["UsageError", "Parser", "changes", "options", "add_model_args"]
+__all__ = ["UsageError", "Parser", "changes", "options", "add_model_args", "parse_state",
+           "jsonable"]
 
 
 class UsageError(Exception):
@@ -32,6 +37,32 @@ def changes(sets: list[str]) -> dict[str, float]:
         name, value = parse_assignment(text)
         out[name] = value
     return out
+
+
+def jsonable(obj):
+    """Replace non-finite floats by None (strict JSON), recursively."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    return obj
+
+
+def parse_state(text: str) -> np.ndarray:
+    """``--state q1,...,q8`` as an (8,) array (UsageError naming --state when malformed)."""
+    parts = [t for t in text.replace(" ", "").split(",") if t != ""]
+    if len(parts) != 8:
+        raise UsageError(f"--state needs 8 comma-separated numbers ({', '.join(STATE_NAMES)}), "
+                         f"got {len(parts)}")
+    try:
+        x = np.array([float(t) for t in parts])
+    except ValueError:
+        raise UsageError(f"--state: not a number in {text!r}") from None
+    if not np.all(np.isfinite(x)):
+        raise UsageError("--state: values must be finite")
+    return x
 
 
 def options(args) -> Options:

@@ -9,20 +9,10 @@ import json
 import math
 import sys
 
-from passivewalk.cli.args import UsageError, add_model_args, changes as parse_changes
+from passivewalk.cli.args import (UsageError, add_model_args, changes as parse_changes,
+                                  jsonable)
 
 __all__ = ["register", "cmd_branch", "jsonable"]
-
-
-def jsonable(obj):
-    """Replace non-finite floats by None (strict JSON), recursively."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    return obj
 
 
 def register(sub) -> None:

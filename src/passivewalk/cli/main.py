@@ -20,30 +20,21 @@ from passivewalk.model.names import STATE_NAMES
 from passivewalk.model.parameters import ParameterError, ParameterWarning, get_preset
 from passivewalk.presentation.cli_format import reproduction_table
 from passivewalk.solvers.stepmap import Walker
-from passivewalk.cli.args import Parser, UsageError, add_model_args, changes, options
+from passivewalk.cli.args import (Parser, UsageError, add_model_args, changes, options,
+                                  parse_state)
 
 # Imported inside the commands that need them, to keep `passivewalk --help` and the
 # numeric commands quick: matplotlib (figures, animation), pandas (basin slices)
 # and the benchmark's scipy baseline.
 
 
-def _parse_state(text: str) -> np.ndarray:
-    parts = [t for t in text.replace(" ", "").split(",") if t != ""]
-    if len(parts) != 8:
-        raise UsageError(f"--state needs 8 comma-separated numbers ({', '.join(STATE_NAMES)}), "
-                         f"got {len(parts)}")
-    try:
-        x = np.array([float(t) for t in parts])
-    except ValueError:
-        raise UsageError(f"--state: not a number in {text!r}") from None
-    if not np.all(np.isfinite(x)):
-        raise UsageError("--state: values must be finite")
-    return x
+_parse_state = parse_state
 
 
 def cmd_fixed_point(args) -> int:
     sol = solve_gait(args.preset, changes(args.set), options=options(args),
                      jacobian=args.jacobian, fd_step=args.fd_step, metrics=True,
+                     state=_parse_state(args.state) if args.state else None,
                      progress=(lambda s: print(f"continuation s={s:.3f}", file=sys.stderr))
                      if args.progress else None)
     d = gait_to_dict(sol)
@@ -220,6 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="exact (variational equations, default) or fd (central differences)")
     p.add_argument("--fd-step", type=float, default=1e-5, help="central-difference step")
     p.add_argument("--progress", action="store_true", help="report continuation progress")
+    p.add_argument("--state", help="Newton from this state (q1,...,q8) at the given "
+                                   "parameters, without continuation")
     p.set_defaults(func=cmd_fixed_point)
 
     p = sub.add_parser("step", help="simulate one step from a post-heelstrike state")
@@ -271,6 +264,8 @@ def build_parser() -> argparse.ArgumentParser:
     register_branch(sub)
     from passivewalk.cli.optimize import add_optimize_parser
     add_optimize_parser(sub)
+    from passivewalk.cli.robustness import register as register_robustness
+    register_robustness(sub)
     return ap
 
 
