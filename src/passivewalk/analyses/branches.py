@@ -31,13 +31,14 @@ import warnings
 
 import numpy as np
 
+from passivewalk.analyses.robustness.measures import MEASURE_COLUMNS, deterministic_measures
 from passivewalk.model.parameters import PARAM_NAMES, ParameterWarning, Parameters, get_preset
 from passivewalk.model.statics import static_margin
 from passivewalk.solvers.branch import (Boundary, BranchProblem, BranchResult, BranchSettings,
                                         continue_branch)
 from passivewalk.solvers.stepmap import Options, Walker
 
-__all__ = ["walker_problem", "walker_boundaries", "walker_branch", "run_branch",
+__all__ = ["walker_problem", "walker_boundaries", "walker_branch", "run_branch", "with_measures",
            "points_table", "events_table", "walker_boundary", "PARAM_BOUNDS", "STATE_NAMES"]
 
 #: Natural ends of a branch (the parameter's validity range): the branch ends
@@ -133,7 +134,33 @@ def run_branch(spec: dict) -> tuple[list[dict], list[dict]]:
                               ds_max=float(spec.get("ds_max", 0.05)), **extra)
     res = walker_branch(spec["param"], spec.get("preset", "coleman2001"), spec.get("set"),
                         options=options, settings=settings)
-    return res.points, res.events
+    return with_measures(res.points, options), res.events
+
+
+def with_measures(points: list[dict], options: Options) -> list[dict]:
+    """The branch points with the deterministic robustness measures
+    (``analyses.robustness.measures``) of each period-one gait: its step-map Jacobian
+    again at the point's state and parameters (one variational step), then the
+    measures.  Period-k points (k > 1) and failed steps get NaN and the reason."""
+    out = []
+    for p in points:
+        p = dict(p)
+        nan = {c: math.nan for c in MEASURE_COLUMNS}
+        if p["steps_per_period"] != 1:
+            p.update(nan, robustness_reason=f"period-{p['steps_per_period']} gait: the "
+                                            "measures are of period-one gaits")
+        else:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ParameterWarning)
+                w = Walker(Parameters(**{n: p[n] for n in PARAM_NAMES}), options)
+            x = np.array(p["state"], dtype=float)
+            r = w.step_jacobian(x, ground_tol=np.inf)
+            if r.success:
+                p.update(deterministic_measures(w, x, r.jacobian))
+            else:
+                p.update(nan, robustness_reason=f"step Jacobian: {r.status}: {r.reason}")
+        out.append(p)
+    return out
 
 
 def points_table(points: list[dict]):

@@ -61,7 +61,7 @@ __all__ = [
 ]
 
 #: Version of the file layout and columns; bump when they change.
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 #: Schema-metadata key of the JSON provenance object.
 METADATA_KEY = b"passivewalk"
 #: Number of eigenvalues of the 8 x 8 step-map Jacobian.
@@ -80,6 +80,23 @@ class Column:
     unit: str
     description: str
     nullable: bool = True
+
+
+#: the deterministic robustness measures (``analyses.robustness.measures``;
+#: docs/robustness.md): name, type, unit, meaning
+_ROBUSTNESS = (
+    ("growth", pa.float64(), "", "transient growth G = max over 1 <= n <= 200 of ||J^n||_2"),
+    ("growth_n", pa.int32(), "", "the smallest n where ||J^n||_2 reaches G"),
+    ("kappa", pa.float64(), "", "condition 1/|y^H x| of the leading eigenvalue (null: "
+                                "defective to working precision)"),
+    ("rho_1e_3", pa.float64(), "", "epsilon-pseudospectral radius of J, epsilon = 1e-3"),
+    ("rho_1e_2", pa.float64(), "", "epsilon-pseudospectral radius of J, epsilon = 1e-2"),
+    ("gsn", pa.float64(), "", "gait sensitivity norm for the floor height, indicators "
+                              "(step period, step length)"),
+    ("gsn_tau", pa.float64(), "sqrt(l/g) / l", "the gait sensitivity norm's step-period part"),
+    ("gsn_s", pa.float64(), "", "the gait sensitivity norm's step-length part"),
+    ("robustness_reason", pa.string(), "", "why a robustness measure is null ('' if none is)"),
+)
 
 
 def _columns() -> tuple[Column, ...]:
@@ -104,6 +121,7 @@ def _columns() -> tuple[Column, ...]:
         cols.append(Column(f"eig_re_{k}", pa.float64(), "", f"real part of eigenvalue {k}"))
     for k in range(N_EIG):
         cols.append(Column(f"eig_im_{k}", pa.float64(), "", f"imaginary part of eigenvalue {k}"))
+    cols += [Column(n, t, u, d) for n, t, u, d in _ROBUSTNESS]
     cols += [
         Column("stable", pa.bool_(), "",
                "status ok and max|lambda| < 1 and min_clearance > 0 and min_normal_force > 0",

@@ -14,9 +14,11 @@ from typing import Any, Mapping
 import numpy as np
 
 from passivewalk.analyses.reproduce import comparison_rows
+from passivewalk.analyses.robustness.measures import deterministic_measures
 from passivewalk.model.names import PARAM_NAMES, STATE_NAMES
 from passivewalk.model.parameters import Parameters, ParameterWarning
 from passivewalk.solvers.fixedpoint import FixedPointResult
+from passivewalk.solvers.stepmap import Walker
 from passivewalk.study.config import Study, Target
 from passivewalk.study.dataset import N_EIG
 
@@ -29,7 +31,8 @@ def gait_record(study: Study, target: Target, fp: FixedPointResult | None, statu
     """The dataset row of ``target``: its parameters and, when ``status`` is ok and
     ``fp`` converged, the gait's q*, period, eigenvalues, clearance and contact loads
     (located ones from ``fp.metrics`` when present: least normal force, friction
-    required in stance and at the heelstrike)."""
+    required in stance and at the heelstrike) and the deterministic robustness measures
+    (``analyses.robustness.measures``, with the study's solver options)."""
     rec: dict[str, Any] = {"study": study.name, "col": target.col, "row": target.row}
     rec.update({n: float(target.values[n]) for n in PARAM_NAMES})
     ok = fp is not None and fp.success and status == "ok"
@@ -53,6 +56,9 @@ def gait_record(study: Study, target: Target, fp: FixedPointResult | None, statu
                 rec[f"eig_abs_{k}"] = float(np.abs(ev[k]))
                 rec[f"eig_re_{k}"] = float(ev[k].real)
                 rec[f"eig_im_{k}"] = float(ev[k].imag)
+        if fp.jacobian is not None:
+            rec.update(deterministic_measures(Walker(params_of(rec), study.solver.options()),
+                                              fp.state, fp.jacobian))
     rec["stable"] = bool(ok and fp.stable and rec["min_normal_force"] > 0)
     rec["status"] = status
     rec["reason"] = reason
