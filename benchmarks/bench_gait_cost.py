@@ -24,7 +24,10 @@ and the least time is the one least disturbed by other processes) for
   ``start=`` the previous gait as well (no re-solve) -- the gaits of these three
   agree to the last bit --, and also with ``reuse_jacobian=True`` (each corrector
   starts from the last gait's Jacobian), whose gaits agree to the Newton
-  tolerance (printed: the largest differences).
+  tolerance (printed: the largest differences); and with ``start=`` and the
+  deterministic robustness measures of each gait (``analyses.robustness.measures``,
+  the dataset's columns): ``column_robustness_vs_without`` is that time over the same
+  path's without them.
 
 Then the JSON object of all numbers.
 """
@@ -44,6 +47,7 @@ from passivewalk.solvers import metrics as M
 from passivewalk.model.parameters import ParameterWarning
 from passivewalk.solvers.continuation import continue_gait
 from passivewalk.solvers.fixedpoint import with_metrics
+from passivewalk.analyses.robustness.measures import deterministic_measures
 from passivewalk.solvers.stepmap import Options
 
 
@@ -87,13 +91,14 @@ def _ms(fn, repeats):
     return 1e3 * float(np.min(out))
 
 
-def _best_column(pre, opts, n_points, reuse_start, repeats, **kw):
-    runs = [_column(pre, opts, n_points, reuse_start, **kw) for _ in range(repeats)]
+def _best_column(pre, opts, n_points, reuse_start, repeats, measures=False, **kw):
+    runs = [_column(pre, opts, n_points, reuse_start, measures, **kw) for _ in range(repeats)]
     return runs[0][0], min(sec for _, sec in runs)
 
 
-def _column(pre, opts, n_points, reuse_start, **kw):
-    """Gaits of a W column outwards from the paper's W: (rows, seconds)."""
+def _column(pre, opts, n_points, reuse_start, measures=False, **kw):
+    """Gaits of a W column outwards from the paper's W: (rows, seconds).  ``measures``:
+    also the deterministic robustness measures of each gait (the dataset's columns)."""
     ws = np.linspace(0.25, 0.65, n_points)
     w0 = pre.params.W
     branches = [[w for w in ws if w >= w0], [w for w in ws if w < w0][::-1]]
@@ -110,6 +115,8 @@ def _column(pre, opts, n_points, reuse_start, **kw):
             if not cont.success:
                 break
             fp = with_metrics(make(p), cont.fixed_point)
+            if measures:
+                deterministic_measures(make(p), fp.state, fp.jacobian)
             rows[float(w)] = (fp.state, fp.max_abs_eigenvalue, fp.metrics, cont.steps)
             p_prev, fp_prev = p, fp
     return rows, time.perf_counter() - t0
@@ -164,6 +171,8 @@ def main() -> dict:
     rows_b, sec_b = _best_column(pre, opts, args.points, True, args.column_repeats)
     rows_c, sec_c = _best_column(pre, opts, args.points, True, args.column_repeats,
                                  reuse_jacobian=True)
+    rows_d, sec_d = _best_column(pre, opts, args.points, True, args.column_repeats,
+                                 measures=True)
     n = len(rows_a)
     diff = max((float(np.max(np.abs(rows_a[k][0] - rows_b[k][0]))) for k in rows_a
                 if k in rows_b), default=float("nan"))
@@ -175,6 +184,8 @@ def main() -> dict:
         "column_steps_per_gait": sum(v[3] for v in rows_a.values()) / max(n, 1),
         "column_ms_per_gait_resolve_start": 1e3 * sec_a / max(n, 1),
         "column_ms_per_gait_reuse_start": 1e3 * sec_b / max(len(rows_b), 1),
+        "column_ms_per_gait_reuse_start_with_robustness": 1e3 * sec_d / max(len(rows_d), 1),
+        "column_robustness_vs_without": sec_d / sec_b,
         "column_reuse_vs_resolve_max_state_diff": diff,
         "column_same_gaits": sorted(rows_a) == sorted(rows_b) == sorted(rows_c),
         "column_ms_per_gait_reuse_start_and_jacobian": 1e3 * sec_c / max(len(rows_c), 1),
