@@ -14,11 +14,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from passivewalk.analyses.reproduce import comparison_rows
-from passivewalk.analyses.robustness.measures import deterministic_measures
 from passivewalk.model.names import PARAM_NAMES, STATE_NAMES
 from passivewalk.model.parameters import Parameters, ParameterWarning
 from passivewalk.solvers.fixedpoint import FixedPointResult
-from passivewalk.solvers.stepmap import Walker
 from passivewalk.study.config import Study, Target
 from passivewalk.study.dataset import N_EIG
 
@@ -57,6 +55,9 @@ def gait_record(study: Study, target: Target, fp: FixedPointResult | None, statu
                 rec[f"eig_re_{k}"] = float(ev[k].real)
                 rec[f"eig_im_{k}"] = float(ev[k].imag)
         if fp.jacobian is not None:
+            # here, not at import: the table-only jobs import this module (no scipy, numba)
+            from passivewalk.analyses.robustness.measures import deterministic_measures
+            from passivewalk.solvers.stepmap import Walker
             rec.update(deterministic_measures(Walker(params_of(rec), study.solver.options()),
                                               fp.state, fp.jacobian))
     rec["stable"] = bool(ok and fp.stable and rec["min_normal_force"] > 0)
