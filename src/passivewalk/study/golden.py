@@ -83,7 +83,7 @@ TOLERANCES: dict[str, Tolerance] = {
     "residual": Tolerance(zero=1e-12, why="Newton stops at max|P(q) - q| <= 1e-12"),
     # robustness measures of J (to ~1e-10): kappa amplifies J's error by about kappa;
     # the GSN's C and D_s are central differences (step 1e-5: rounding ~1e-7)
-    "growth": Tolerance(rel=1e-8, why="||J^n|| of J to ~1e-10"),
+    "growth": Tolerance(rel=1e-6, why="||J^n|| up to n = 200, J to ~1e-10: ~n 1e-10 if unstable"),
     "kappa": Tolerance(rel=1e-6, why="1/|y^H x|: J's error times ~kappa"),
     "rho_1e_*": Tolerance(rel=1e-8, why="criss-cross to 1e-12 of J to ~1e-10"),
     "gsn*": Tolerance(rel=1e-5, why="central differences, step 1e-5 (rounding ~1e-7)"),
