@@ -16,7 +16,7 @@ import pytest
 
 from passivewalk.infra.fingerprint import PACKAGE_ROOT, imports_of
 
-RANKS = {"infra": 0, "_warm_marker": 0, "_numba_speedups": 0, "model": 1, "solvers": 2, "analyses": 3,
+RANKS = {"infra": 0, "model": 1, "solvers": 2, "analyses": 3,
          "study": 4, "presentation": 5, "jobs": 6, "cli": 7, "__main__": 7}
 FACADE_RANK = 3
 

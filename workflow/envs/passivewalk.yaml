@@ -11,7 +11,8 @@ dependencies:
   - python >=3.11
   - numpy >=1.26,<3
   - scipy >=1.11,<2
-  - numba >=0.60,<0.70
+  - numba >=0.68.1,<0.69
+  - llvmlite >=0.50,<0.51
   - pandas >=2.1,<4
   - pyarrow >=15,<30
   - joblib >=1.3,<2

@@ -171,23 +171,3 @@ def optimize_start_index(wildcards):
 def optimize_starts(wildcards):
     return [P.OPT_START.format(opt=wildcards.opt, start=k)
             for k in range(OPTIMIZE[wildcards.opt].starts)]
-
-
-# Snakemake's job rate limiter (--max-jobs-per-timespan, default 100/1s) starts a
-# one-second threading.Timer after each scheduling round, and the process waits
-# for the last one before it exits: ~1.4 s from the last job to the exit of a
-# two-job workflow, 0.3 s with this.  When the handlers run, every job has ended.
-def _cancel_rate_limit_timers():
-    import threading
-
-    for t in threading.enumerate():
-        if isinstance(t, threading.Timer):
-            t.cancel()
-
-
-onsuccess:
-    _cancel_rate_limit_timers()
-
-
-onerror:
-    _cancel_rate_limit_timers()

@@ -14,7 +14,7 @@ rule warm_cache:
     log:
         P.log("warm_cache"),
     priority: 10
-    threads: 1
+    threads: 2      # the kernel groups compile in parallel processes (fewer with fewer cores)
     conda:
         "../envs/passivewalk.yaml"
     script:

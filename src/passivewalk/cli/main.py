@@ -304,6 +304,8 @@ def build_parser() -> argparse.ArgumentParser:
     register_branch(sub, _add_model_args)
     from passivewalk.cli.optimize import add_optimize_parser
     add_optimize_parser(sub)
+    from passivewalk.cli.warm import register as register_warm
+    register_warm(sub)
     return ap
 
 

@@ -22,8 +22,7 @@ from passivewalk.infra.fingerprint import fingerprint
 from passivewalk.model.errors import ParameterWarning
 from passivewalk.solvers.threads import thread_count
 
-__all__ = ["log", "REGISTRY_MODULE", "GIVEN_FINGERPRINTS", "job_fingerprint", "job_logging", "job",
-           "exit_process"]
+__all__ = ["log", "REGISTRY_MODULE", "GIVEN_FINGERPRINTS", "job_fingerprint", "job_logging", "job"]
 
 log = logging.getLogger("passivewalk.jobs")
 
@@ -85,28 +84,3 @@ def job(fn: Callable) -> Callable:
             return result
     return wrapper
 
-
-def exit_process() -> None:
-    """End a job's process at once, with status 0, once the job has returned: its
-    files are written, fsynced and renamed, its log closed.  Python's own teardown
-    (freeing ~800 modules' objects, numba's and LLVM's among them) takes ~0.2 s of a
-    numba job's process and gives nothing to keep; in a study's serial chain that
-    is ~0.2 s per step (measured: ``benchmarks/large_study.py``'s timeline).
-
-    What is registered to run at exit still runs first (``atexit``: e.g. the
-    precompile child is stopped and reaped, logging is flushed and closed,
-    coverage saves its data), then the standard streams are flushed.  Under a
-    tracer or a profiler it returns instead, and Python exits as usual."""
-    import atexit
-    import os
-    import sys
-    if sys.gettrace() is not None or sys.getprofile() is not None:
-        return
-    atexit._run_exitfuncs()     # the handlers, in their order (CPython's own call at exit)
-    logging.shutdown()
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):
-            pass
-    os._exit(0)

@@ -16,12 +16,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from passivewalk import _numba_speedups
 from passivewalk.model import _generated as G
-
-# faster typing, the same code (passivewalk._numba_speedups): before any kernel is
-# compiled -- every module that defines kernels imports this one first
-_numba_speedups.apply()
 
 jit = nb.njit(cache=True, nogil=True, error_model="numpy")
 #: For small kernels with one caller in the step map: inlined at numba-IR level, so

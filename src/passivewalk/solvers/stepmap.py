@@ -19,7 +19,6 @@ import numba as nb
 import numpy as np
 
 from passivewalk.solvers import integrator as I
-from passivewalk.solvers import precompile
 from passivewalk.model.dynamics import (N_STATE, N_VAR, foot_height, foot_height_gradient, foot_height_rate,
                        hip_height, jit, normal_force, rhs_work)
 from passivewalk.model.impact import impact_jacobian, impact_map, normal_impulse
@@ -215,10 +214,6 @@ def _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out
                 acc += DI[i, k] * Xt[k, j]
             J[i, j] = acc
     return I.STATUS_OK, nrec
-
-
-# On a cold cache, a second process compiles independent kernels meanwhile.
-precompile.install(_step_kernel)
 
 
 @nb.njit(cache=True, parallel=True)

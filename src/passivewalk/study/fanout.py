@@ -30,21 +30,19 @@ import time
 import warnings
 from typing import Any, Mapping, Sequence
 
-import numba
 import numpy as np
 
 from passivewalk.infra import progress
 from passivewalk.analyses.gait import solve_gait
 from passivewalk.model.parameters import ParameterError, Parameters, ParameterWarning, get_preset
 from passivewalk.solvers.continuation import continue_gait
-from passivewalk.solvers import precompile
-from passivewalk.solvers.fixedpoint import find_fixed_point, with_metrics
-from passivewalk.solvers.stepmap import Options, Walker, iterate_batch
+from passivewalk.solvers.fixedpoint import with_metrics
+from passivewalk.solvers.stepmap import Options, Walker
 from passivewalk.study.config import Study, Target
 from passivewalk.study.rows import describe, gait_record, params_of, state_of
 
 __all__ = ["follow_branch", "split_branches", "solve_seed", "solve_spine", "solve_column",
-           "solve_columns", "warm_cache"]
+           "solve_columns"]
 
 log = logging.getLogger("passivewalk.study")
 
@@ -229,37 +227,3 @@ def solve_columns(study: Study, cols: Sequence[int], sources: Sequence[Mapping[s
     out += _run_branches(study, tasks, threads, f"{what} from the spine")
     return sorted(out, key=lambda r: (r["col"], r["row"]))
 
-
-def warm_cache() -> dict[str, Any]:
-    """Compile (or load from numba's on-disk cache) every kernel the studies use:
-    step map, exact Jacobian, batch step map, a fixed point with its located contact
-    loads, and a continuation."""
-    t0 = time.perf_counter()
-    # on a cold cache the compile helper also compiles the basin kernel
-    precompile.request("passivewalk.solvers.stepmap:iterate_batch")
-    pre = get_preset("coleman2001")
-    w = Walker(pre.params, Options())
-    x = np.asarray(pre.state, float)
-    w.step(x)
-    w.step_jacobian(x)
-    w.step_many(np.vstack([x, x]), threads=1)
-    fp = find_fixed_point(w, x, metrics=True)      # + the located contact loads' kernels
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ParameterWarning)
-        p1 = pre.params.replace(alpha=pre.params.alpha + 1e-3)
-    cont = continue_gait(lambda p: Walker(p, Options()), pre.params, fp.state, p1)
-    # the basin kernel: a short batch from q* (what analyses.basin.classify_states runs)
-    X = np.ascontiguousarray(np.vstack([fp.state, fp.state]))
-    st, ns = np.empty(2, dtype=np.int64), np.empty(2, dtype=np.int64)
-    fd, xf = np.empty(2), np.empty((2, 8))
-    o = Options()
-    precompile.wait_for("passivewalk.solvers.stepmap:iterate_batch")   # cold cache only
-    iterate_batch(X, pre.params.as_array(), 2, np.ascontiguousarray(fp.state), 1e-8, o.rtol,
-                  o.atol, o.t_max, o.max_steps, o.hip_min, o.ground_tol, st, ns, fd, xf, False)
-    extra = {"basin": "ok" if int(st[0]) == 0 else f"status {int(st[0])}"}
-    secs = time.perf_counter() - t0
-    return {"numba_version": numba.__version__, "numba_cache_dir": numba.config.CACHE_DIR
-            or "(beside the package sources)",
-            "check": {"fixed_point": fp.status, "continuation": cont.status,
-                      "max_abs_eigenvalue": fp.max_abs_eigenvalue, **extra},
-            "seconds": secs}

@@ -1,0 +1,360 @@
+"""Filling numba's on-disk cache: two kernel groups, compiled in parallel processes, and a probe.
+
+Every kernel is compiled with ``cache=True`` into the content-keyed directory of
+:mod:`passivewalk.infra.cache`, so a kernel compiled once loads in every later
+process.  This module only uses numba's public interface: ``Dispatcher.compile``
+with an explicit signature, ``Dispatcher.stats`` (cache hits and misses) and the
+``numba:compile`` event of :mod:`numba.core.event`, which numba sends when it
+compiles a kernel and not when it loads one from the cache.
+
+- :data:`GROUPS`: ``"equations"`` compiles the large generated equations and the
+  other kernels the step map calls (:data:`EQUATIONS`, by explicit signature; they
+  do not depend on each other); ``"studies"`` runs what the studies run (:func:`studies`:
+  step map, exact Jacobian, batch step map, a fixed point with its contact loads,
+  a continuation, the basin kernel), which loads whatever the other group has
+  already saved and compiles the rest.
+- :func:`warm` (``passivewalk warm`` and the workflow's ``warm_cache`` job): unless
+  :func:`probe` finds the cache warm, starts the groups in up to ``processes`` child
+  processes at once (``python -m passivewalk.solvers.warmup GROUP ...``), waits, and
+  probes again.
+- :func:`probe`: runs :func:`studies` with a listener that stops at the first
+  compile, so a cold cache costs no compiling and a warm one only loading.
+
+Concurrent writes: numba writes each index and data file to a temporary file and
+renames it.  Two processes saving the same kernel with the same signature write
+equivalent files; each kernel here is compiled with one signature only
+(``tests/unit/solvers/test_warmup.py`` checks it), so no two processes ever save
+different signatures of one kernel at once.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+__all__ = ["EQUATIONS", "GROUPS", "gait_kernels", "basin_kernel", "studies",
+           "equations_then_basin", "cache_stats", "probe", "run_groups", "warm"]
+
+_F1, _F2, _F3, _I1 = "f8[1]", "f8[2]", "f8[3]", "i8[1]"
+
+#: (module, kernel, argument types) of the ``"equations"`` group.  Its order is chosen
+#: so that the ``"gait"`` process, compiling the step kernel meanwhile, finds each one in
+#: the cache when it gets there: the step kernel first needs ``eom`` and
+#: ``contact_force`` (small: it compiles them itself), then the equations' derivatives,
+#: the linear solves, the heelstrike's derivatives, and (the fixed point's metrics) the
+#: rest.  Types: "f8[n]" a C-contiguous float64 array of n dimensions, "i8[1]" one of
+#: int64, "f8" / "i8" scalars.
+EQUATIONS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("passivewalk.model.dynamics", "eom_derivatives", (_F1, _F1, _F1, _F2, _F1, _F3, _F2, _F2)),
+    ("passivewalk.model.dynamics", "lu_factor", (_F2, _I1)),
+    ("passivewalk.model.dynamics", "lu_solve", (_F2, _I1, _F1)),
+    ("passivewalk.model.dynamics", "impact_pre_derivatives", (_F1, _F1, _F2, _F3)),
+    ("passivewalk.model.dynamics", "impact_post_derivatives", (_F1, _F1, _F2, _F3)),
+    ("passivewalk.model.dynamics", "velocities", (_F1, _F1, _F1, _F2)),
+    ("passivewalk.model.dynamics", "foot_height_gradient", (_F1, _F1, _F1)),
+    ("passivewalk.model.contact", "heelstrike_impulse", (_F1,) * 4),
+    ("passivewalk.model.contact", "contact_ratio", (_F1, _F1)),
+    ("passivewalk.solvers.metrics", "_sample",
+     (_F1, _F2, _F3, "i8", "i8", _F1, _F1, _F1, _F1)),
+    ("passivewalk.solvers.metrics", "_locate",
+     (_F1, _F2, _F3, _F1, _F1, _F1, "i8", "f8", "f8", "i8", "i8")),
+)
+
+#: Seconds the ``"equations"`` group waits for the step kernel to reach the cache
+#: before it compiles the basin kernel (which links it) all the same.
+STEP_KERNEL_WAIT_S = 300.0
+
+
+def _numba_type(spec: str):
+    from numba import types
+    base = {"f8": types.float64, "i8": types.int64, "b1": types.boolean}[spec[:2]]
+    return types.Array(base, int(spec[3:-1]), "C") if spec[2:] else base
+
+
+def signature(args: tuple[str, ...]) -> tuple:
+    """numba argument types of an :data:`EQUATIONS` entry."""
+    return tuple(_numba_type(a) for a in args)
+
+
+def dispatcher(module: str, name: str):
+    """The compiled kernel ``module.name`` (a numba dispatcher)."""
+    import importlib
+    return getattr(importlib.import_module(module), name)
+
+
+def _preset():
+    from passivewalk.model.parameters import get_preset
+    return get_preset("coleman2001")
+
+
+def gait_kernels() -> dict[str, Any]:
+    """Compile (or load) the kernels of a gait: step map, exact Jacobian, batch step map,
+    a fixed point with its located contact loads and a continuation, at the
+    ``coleman2001`` preset.  Returns their statuses and the fixed point's state."""
+    import warnings
+
+    import numpy as np
+
+    from passivewalk.model.errors import ParameterWarning
+    from passivewalk.solvers.continuation import continue_gait
+    from passivewalk.solvers.fixedpoint import find_fixed_point
+    from passivewalk.solvers.options import Options
+    from passivewalk.solvers.stepmap import Walker
+
+    pre = _preset()
+    w = Walker(pre.params, Options())
+    x = np.asarray(pre.state, float)
+    w.step(x)
+    w.step_jacobian(x)
+    w.step_many(np.vstack([x, x]), threads=1)
+    fp = find_fixed_point(w, x, metrics=True)      # + the located contact loads' kernels
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        p1 = pre.params.replace(alpha=pre.params.alpha + 1e-3)
+    cont = continue_gait(lambda p: Walker(p, Options()), pre.params, fp.state, p1)
+    return {"fixed_point": fp.status, "continuation": cont.status,
+            "max_abs_eigenvalue": fp.max_abs_eigenvalue,
+            "state": [float(v) for v in fp.state]}
+
+
+def basin_kernel(x_star, conv_tol: float = 1e-8) -> str:
+    """Compile (or load) the basin kernel (``iterate_batch``, what
+    ``analyses.basin.classify_states`` runs): two steps from ``x_star`` at the preset;
+    "ok" if they end within ``conv_tol`` (max norm) of ``x_star``, else the status."""
+    import numpy as np
+
+    from passivewalk.solvers.options import Options
+    from passivewalk.solvers.stepmap import iterate_batch
+
+    o, x = Options(), np.ascontiguousarray(x_star, dtype=float)
+    X = np.ascontiguousarray(np.vstack([x, x]))
+    st, ns = np.empty(2, dtype=np.int64), np.empty(2, dtype=np.int64)
+    fd, xf = np.empty(2), np.empty((2, 8))
+    iterate_batch(X, _preset().params.as_array(), 2, x, conv_tol, o.rtol, o.atol, o.t_max,
+                  o.max_steps, o.hip_min, o.ground_tol, st, ns, fd, xf, False)
+    return "ok" if int(st[0]) == 0 else f"status {int(st[0])}"
+
+
+def studies() -> dict[str, Any]:
+    """Compile (or load) every kernel the studies use (:func:`gait_kernels`, then
+    :func:`basin_kernel` from the fixed point); returns their statuses."""
+    check = gait_kernels()
+    check["basin"] = basin_kernel(check.pop("state"))
+    return check
+
+
+def _step_kernel_cached() -> bool:
+    """Whether the step kernel loads from the cache (one step at the preset, stopped at
+    once if numba would compile anything)."""
+    import numpy as np
+
+    from passivewalk.solvers.options import Options
+    from passivewalk.solvers.stepmap import Walker
+    pre = _preset()
+    return _without_compiling(lambda: Walker(pre.params, Options()).step(np.asarray(pre.state, float)))[0]
+
+
+def equations_then_basin(wait_s: float | None = None) -> dict[str, Any]:
+    """The ``"equations"`` group: every :data:`EQUATIONS` kernel for its one signature;
+    then, once the step kernel is in the cache (polled, at most ``wait_s`` s, default
+    :data:`STEP_KERNEL_WAIT_S`), the basin kernel."""
+    for module, name, args in EQUATIONS:
+        dispatcher(module, name).compile(signature(args))
+    deadline = time.monotonic() + (STEP_KERNEL_WAIT_S if wait_s is None else wait_s)
+    waited = time.perf_counter()
+    while not _step_kernel_cached() and time.monotonic() < deadline:
+        time.sleep(0.25)
+    waited = time.perf_counter() - waited
+    return {"kernels": len(EQUATIONS), "waited_for_step_kernel_s": round(waited, 3),
+            "basin": basin_kernel(_preset().state, conv_tol=1e-3)}   # printed q*: 1e-6 off
+
+
+#: Group name -> what it compiles, in the order :func:`warm` hands them out.
+GROUPS: dict[str, Callable[[], dict[str, Any]]] = {
+    "gait": gait_kernels,
+    "equations": equations_then_basin,
+}
+
+
+def _dispatchers() -> list:
+    """Every numba dispatcher defined at module level in an imported passivewalk module."""
+    from numba.core.dispatcher import Dispatcher
+    out, seen = [], set()
+    for name, mod in list(sys.modules.items()):
+        if name != "passivewalk" and not name.startswith("passivewalk."):
+            continue
+        for v in list(vars(mod).values()):
+            if isinstance(v, Dispatcher) and id(v) not in seen:
+                seen.add(id(v))
+                out.append(v)
+    return out
+
+
+def cache_stats() -> dict[str, int]:
+    """Cache hits and misses of this process's kernels so far (``Dispatcher.stats``):
+    a hit is a signature loaded from the cache, a miss one compiled."""
+    hits = misses = 0
+    for d in _dispatchers():
+        s = d.stats
+        hits += sum(s.cache_hits.values())
+        misses += sum(s.cache_misses.values())
+    return {"cache_hits": hits, "cache_misses": misses}
+
+
+class _Compiled(BaseException):
+    """Raised by the probe's listener at the first compile (BaseException: no
+    ``except Exception`` on the way turns it into a status)."""
+
+
+def _kernel_name(ev) -> str:
+    f = ev.data["dispatcher"].py_func
+    return f"{f.__module__}.{f.__qualname__}"
+
+
+def _listener(on_start: Callable[[Any], None] | None = None,
+              on_end: Callable[[Any], None] | None = None):
+    """A ``numba:compile`` listener calling ``on_start`` / ``on_end`` with the event."""
+    from numba.core import event
+
+    class _Listener(event.Listener):
+        def on_start(self, ev):
+            if on_start is not None:
+                on_start(ev)
+
+        def on_end(self, ev):
+            if on_end is not None:
+                on_end(ev)
+
+    return _Listener()
+
+
+def _without_compiling(fn: Callable[[], Any]) -> tuple[bool, Any, str | None]:
+    """Run ``fn`` but stop at the first kernel numba would compile (nothing compiles):
+    (True, its result, None) if it ran to the end, else (False, None, that kernel)."""
+    from numba.core import event
+    missed: list[str] = []
+
+    def stop(ev):
+        missed.append(_kernel_name(ev))
+        raise _Compiled(missed[0])
+
+    listener = _listener(stop)
+    event.register("numba:compile", listener)
+    result = None
+    try:
+        result = fn()
+    except _Compiled:
+        pass
+    finally:
+        event.unregister("numba:compile", listener)
+    return (not missed, None if missed else result, missed[0] if missed else None)
+
+
+def probe() -> dict[str, Any]:
+    """Whether every kernel the studies use loads from the cache: :func:`studies` run
+    until the first kernel numba would compile (nothing is compiled).  ``{"warm": bool,
+    "first_compile": that kernel or None, "check": the statuses or None,
+    "cache_hits": .., "cache_misses": ..}`` (this process's counts so far)."""
+    warm, check, first = _without_compiling(studies)
+    return {"warm": warm, "first_compile": first, "check": check, **cache_stats()}
+
+
+def run_groups(names: list[str]) -> list[dict[str, Any]]:
+    """Run the named groups in this process, in order; per group: its name, wall and
+    CPU seconds, the kernels compiled (numba ``numba:compile`` events, nested ones included) and
+    what the group returned."""
+    from numba.core import event
+    unknown = [n for n in names if n not in GROUPS]
+    if unknown:
+        raise ValueError(f"unknown warm-up group(s) {unknown}; known: {list(GROUPS)}")
+    out = []
+    for name in names:
+        compiled: list[str] = []
+        listener = _listener(on_end=lambda ev: None if ev.is_failed else compiled.append(_kernel_name(ev)))
+        event.register("numba:compile", listener)
+        t0, c0 = time.perf_counter(), time.process_time()
+        try:
+            result = GROUPS[name]()
+        finally:
+            event.unregister("numba:compile", listener)
+        out.append({"group": name, "seconds": round(time.perf_counter() - t0, 3),
+                    "cpu_seconds": round(time.process_time() - c0, 3),
+                    "compiled": len(compiled), "result": result})
+    return out
+
+
+def _child_env() -> dict[str, str]:
+    """The children's environment: this process's (so the same cache directory and
+    ``NUMBA_OPT``: :func:`passivewalk.infra.cache.configure` put both there), with this
+    package's sources first on the path."""
+    env = dict(os.environ)
+    src = str(Path(__file__).resolve().parents[2])
+    env["PYTHONPATH"] = os.pathsep.join([src] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    return env
+
+
+def _split(processes: int) -> list[list[str]]:
+    """The groups dealt out to ``processes`` children (at most one child per group)."""
+    names = list(GROUPS)
+    n = max(1, min(processes, len(names)))
+    return [names[k::n] for k in range(n)]
+
+
+def warm(processes: int = 2, timeout: float = 900.0) -> dict[str, Any]:
+    """Fill the cache unless it is warm: the groups in up to ``processes`` child
+    processes at once, then a probe.  Returns a report: ``status`` ("ok" when the
+    probe after warming finds every kernel in the cache, else "failed" with a
+    ``reason``), ``compiled`` (whether any child ran), ``processes``, ``groups`` (per
+    child: its groups' reports, return code), ``seconds`` (wall), ``numba_version``,
+    ``numba_cache_dir`` and the probe's ``check``."""
+    import numba
+    if processes < 1:
+        raise ValueError(f"processes must be >= 1, got {processes}")
+    t0 = time.perf_counter()
+    before = probe()
+    report: dict[str, Any] = {"numba_version": numba.__version__,
+                              "numba_cache_dir": str(numba.config.CACHE_DIR),
+                              "compiled": not before["warm"], "groups": [], "processes": 0}
+    after = before
+    if not before["warm"]:
+        parts = _split(processes)
+        report["processes"] = len(parts)
+        children = [subprocess.Popen([sys.executable, "-m", __name__, *part], env=_child_env(),
+                                     stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True) for part in parts]
+        for part, child in zip(parts, children):
+            try:
+                out, err = child.communicate(timeout=max(1.0, timeout - (time.perf_counter() - t0)))
+            except subprocess.TimeoutExpired:
+                child.kill()
+                out, err = child.communicate()
+            entry: dict[str, Any] = {"groups": part, "returncode": child.returncode}
+            try:
+                entry["reports"] = json.loads(out.strip().splitlines()[-1])
+            except (ValueError, IndexError):
+                entry["stderr"] = err[-2000:]
+            report["groups"].append(entry)
+        after = probe()
+    report.update(status="ok" if after["warm"] else "failed",
+                  reason="" if after["warm"] else
+                  f"still compiled after warming: {after['first_compile']}",
+                  check=after["check"], cache_hits=after["cache_hits"],
+                  seconds=round(time.perf_counter() - t0, 3))
+    return report
+
+
+def main(argv: list[str]) -> int:
+    """A child of :func:`warm`: run the named groups, print their reports as one JSON line."""
+    from passivewalk.infra.cache import configure
+    configure()
+    print(json.dumps(run_groups(argv)), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
