@@ -1,30 +1,32 @@
-"""Filling numba's on-disk cache: two kernel groups, compiled in parallel processes, and a probe.
+"""Filling numba's on-disk cache: two kernel groups compiled in parallel processes, and a probe.
 
 Every kernel is compiled with ``cache=True`` into the content-keyed directory of
 :mod:`passivewalk.infra.cache`, so a kernel compiled once loads in every later
-process.  This module only uses numba's public interface: ``Dispatcher.compile``
-with an explicit signature, ``Dispatcher.stats`` (cache hits and misses) and the
+process.  Only numba's public interface is used: ``Dispatcher.compile`` with an
+explicit signature, ``Dispatcher.stats`` (cache hits and misses) and the
 ``numba:compile`` event of :mod:`numba.core.event`, which numba sends when it
 compiles a kernel and not when it loads one from the cache.
 
-- :data:`GROUPS`: ``"equations"`` compiles the large generated equations and the
-  other kernels the step map calls (:data:`EQUATIONS`, by explicit signature; they
-  do not depend on each other); ``"studies"`` runs what the studies run (:func:`studies`:
-  step map, exact Jacobian, batch step map, a fixed point with its contact loads,
-  a continuation, the basin kernel), which loads whatever the other group has
-  already saved and compiles the rest.
+- :data:`GROUPS`: ``"gait"`` (:func:`gait_kernels`: step map, exact Jacobian, batch
+  step map, a fixed point with its contact loads, a continuation) compiles the step
+  kernel and what calls it; ``"equations"`` (:func:`equations_then_basin`) meanwhile
+  compiles the large generated equations and the other kernels the step kernel and
+  the metrics call (:data:`EQUATIONS`, by explicit signature), so that the first
+  group loads them instead, then waits for the step kernel to reach the cache and
+  compiles the basin kernel, which links it.
 - :func:`warm` (``passivewalk warm`` and the workflow's ``warm_cache`` job): unless
-  :func:`probe` finds the cache warm, starts the groups in up to ``processes`` child
-  processes at once (``python -m passivewalk.solvers.warmup GROUP ...``), waits, and
-  probes again.
-- :func:`probe`: runs :func:`studies` with a listener that stops at the first
-  compile, so a cold cache costs no compiling and a warm one only loading.
+  :func:`probe` finds the cache warm, runs the groups in up to ``processes`` child
+  processes at once (``python -m passivewalk.solvers.warmup GROUP ...``), waits for
+  them, and probes again.
+- :func:`probe`: runs :func:`studies` (both groups' calls) with a listener that
+  stops at the first kernel numba would compile: nothing is compiled, a warm cache
+  costs only the loading.
 
 Concurrent writes: numba writes each index and data file to a temporary file and
 renames it.  Two processes saving the same kernel with the same signature write
 equivalent files; each kernel here is compiled with one signature only
-(``tests/unit/solvers/test_warmup.py`` checks it), so no two processes ever save
-different signatures of one kernel at once.
+(``tests/unit/cli/test_cli_warm.py`` checks the compile events of a warming), so no
+two processes ever save different signatures of one kernel at once.
 """
 
 from __future__ import annotations
@@ -206,6 +208,11 @@ def cache_stats() -> dict[str, int]:
     return {"cache_hits": hits, "cache_misses": misses}
 
 
+#: The listeners of the probes under way in this process (a compile started during a
+#: probe is stopped at once: :func:`run_groups` does not count it).
+_probing: list = []
+
+
 class _Compiled(BaseException):
     """Raised by the probe's listener at the first compile (BaseException: no
     ``except Exception`` on the way turns it into a status)."""
@@ -214,6 +221,11 @@ class _Compiled(BaseException):
 def _kernel_name(ev) -> str:
     f = ev.data["dispatcher"].py_func
     return f"{f.__module__}.{f.__qualname__}"
+
+
+def _kernel_signature(ev) -> list[str]:
+    """[kernel, argument types] of a compile event."""
+    return [_kernel_name(ev), ", ".join(str(a) for a in ev.data["args"])]
 
 
 def _listener(on_start: Callable[[Any], None] | None = None,
@@ -246,11 +258,13 @@ def _without_compiling(fn: Callable[[], Any]) -> tuple[bool, Any, str | None]:
     listener = _listener(stop)
     event.register("numba:compile", listener)
     result = None
+    _probing.append(listener)
     try:
         result = fn()
     except _Compiled:
         pass
     finally:
+        _probing.remove(listener)
         event.unregister("numba:compile", listener)
     return (not missed, None if missed else result, missed[0] if missed else None)
 
@@ -274,8 +288,9 @@ def run_groups(names: list[str]) -> list[dict[str, Any]]:
         raise ValueError(f"unknown warm-up group(s) {unknown}; known: {list(GROUPS)}")
     out = []
     for name in names:
-        compiled: list[str] = []
-        listener = _listener(on_end=lambda ev: None if ev.is_failed else compiled.append(_kernel_name(ev)))
+        compiled: list[list[str]] = []
+        listener = _listener(on_start=lambda ev: None if _probing
+                             else compiled.append(_kernel_signature(ev)))
         event.register("numba:compile", listener)
         t0, c0 = time.perf_counter(), time.process_time()
         try:
@@ -284,7 +299,9 @@ def run_groups(names: list[str]) -> list[dict[str, Any]]:
             event.unregister("numba:compile", listener)
         out.append({"group": name, "seconds": round(time.perf_counter() - t0, 3),
                     "cpu_seconds": round(time.process_time() - c0, 3),
-                    "compiled": len(compiled), "result": result})
+                    "compiled": len(compiled),
+                    "kernels": [k for k in compiled if k[0].startswith("passivewalk.")],
+                    "result": result})
     return out
 
 
@@ -296,6 +313,11 @@ def _child_env() -> dict[str, str]:
     src = str(Path(__file__).resolve().parents[2])
     env["PYTHONPATH"] = os.pathsep.join([src] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     return env
+
+
+def _child_command(groups: list[str]) -> list[str]:
+    """The command line of a child that runs ``groups`` (:func:`main`)."""
+    return [sys.executable, "-m", "passivewalk.solvers.warmup", *groups]
 
 
 def _split(processes: int) -> list[list[str]]:
@@ -324,7 +346,7 @@ def warm(processes: int = 2, timeout: float = 900.0) -> dict[str, Any]:
     if not before["warm"]:
         parts = _split(processes)
         report["processes"] = len(parts)
-        children = [subprocess.Popen([sys.executable, "-m", __name__, *part], env=_child_env(),
+        children = [subprocess.Popen(_child_command(part), env=_child_env(),
                                      stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                      stderr=subprocess.PIPE, text=True) for part in parts]
         for part, child in zip(parts, children):
