@@ -132,8 +132,8 @@ def test_light_imports():
     light, full = out.stdout.splitlines()
     assert light == "[]"
     assert full == "[] True True"          # the public names import the solvers on use
-    # The warm_cache job and the registry that runs it: not even numpy or pyarrow
-    # (with a filled cache the job only checks the marker, ~0.3 s in all).
+    # The warm_cache job's module and the registry that runs it: not even numpy or
+    # pyarrow on import (the job imports numba only when it runs: solvers.warmup).
     code = ("import sys\n"
             "import passivewalk.jobs.registry, passivewalk.jobs.warm\n"
             "print(sorted(m for m in ('numpy', 'numba', 'pyarrow', 'pandas', 'scipy', 'jsonschema')"
