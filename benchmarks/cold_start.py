@@ -1,27 +1,26 @@
 """First start with an empty numba cache, then a warm start; and where compile time goes.
 
-    python benchmarks/cold_start.py [--command fixed-point] [--profile] [--top 20]
+    python benchmarks/cold_start.py [--command fixed-point] [--no-warm] [--profile] [--top 20]
 
-Runs ``passivewalk <command>`` twice in subprocesses with
-``PASSIVEWALK_CACHE_DIR`` set to a new empty directory: the first run compiles
-every kernel the command needs (cold), the second loads them (warm).  Prints
-wall-clock and CPU seconds (user + system, of the child) of each; CPU seconds
-are the better measure on a shared machine (compilation is single-threaded).
+Each case runs in subprocesses with ``PASSIVEWALK_CACHE_DIR`` set to a new empty
+directory:
 
-``--profile`` adds a third, cold run in a fresh cache that records numba's
-``numba:compile`` events: CPU seconds per compiled signature, its own
-("self", without the kernels it compiles on the way) and inclusive, the
-largest first.  Prints JSON at the end.
+- ``cold``: ``passivewalk <command>`` alone; the command compiles every kernel it
+  needs, one after the other, in its own process.
+- ``warm_then_command``: ``passivewalk warm`` (the kernel groups compiled in two
+  processes at once: :mod:`passivewalk.solvers.warmup`), then the command, timed
+  together (``--no-warm`` skips this case).
+- ``warm``: the command once more, with the cache of ``cold`` filled: it loads.
 
-Since the parallel cold start (``passivewalk.solvers.precompile``): on a cold
-cache the command starts a helper process that compiles independent kernels
-into the same cache meanwhile.  The CPU seconds include the helper's (it is
-the command's child, reaped before it exits); the profile lists only the
-kernels the command itself compiled (those the helper compiled are loaded).
-Compare with ``PASSIVEWALK_PARALLEL_COMPILE=0`` (one process, as before).
+Prints wall-clock and CPU seconds (user + system of the subprocesses, the warm-up's
+compile processes included) of each, and the load average before and after (CPU
+seconds are the better measure on a shared machine).
+
+``--profile`` adds a cold run in a fresh cache that records numba's
+``numba:compile`` events: CPU seconds per compiled signature, its own ("self",
+without the kernels it compiles on the way) and inclusive, the largest first.
 The profiler imports passivewalk before numba, so it compiles at the same
-``NUMBA_OPT`` as the command (earlier versions of this script profiled at
-numba's default level 3).
+``NUMBA_OPT`` as the command.  Prints JSON at the end.
 """
 
 from __future__ import annotations
@@ -62,11 +61,14 @@ json.dump({"self": dict(own), "inclusive": dict(incl)}, open(sys.argv[0] + ".jso
 """
 
 
-def _run(cmd: list[str], cache: str) -> dict[str, float]:
-    env = dict(os.environ, PASSIVEWALK_CACHE_DIR=cache)
+def _run(cmd: list[str], cache: str, *more: list[str]) -> dict[str, float]:
+    """Wall and CPU seconds of ``cmd`` (then of each of ``more``) run one after the other."""
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["PASSIVEWALK_CACHE_DIR"] = cache
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL, timeout=1800)
+    for c in (cmd, *more):
+        subprocess.run(c, env=env, check=True, stdout=subprocess.DEVNULL, timeout=1800)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -77,15 +79,22 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--command", default="fixed-point", help="passivewalk subcommand")
     ap.add_argument("--profile", action="store_true", help="compile time per kernel")
+    ap.add_argument("--no-warm", action="store_true", help="skip passivewalk warm + command")
     ap.add_argument("--top", type=int, default=20)
     args = ap.parse_args()
     cmd = [sys.executable, "-m", "passivewalk", *args.command.split()]
+    warm = [sys.executable, "-m", "passivewalk", "warm"]
     out: dict = {"command": "passivewalk " + args.command, "load_average": os.getloadavg()}
     with tempfile.TemporaryDirectory() as cache:
         out["cold"] = _run(cmd, cache)
         out["warm"] = _run(cmd, cache)
-    print(f"cold: {out['cold']['wall_s']} s wall, {out['cold']['cpu_s']} s CPU;  "
-          f"warm: {out['warm']['wall_s']} s wall, {out['warm']['cpu_s']} s CPU")
+    if not args.no_warm:
+        with tempfile.TemporaryDirectory() as cache:
+            out["warm_then_command"] = _run(warm, cache, cmd)
+    out["load_average_after"] = os.getloadavg()
+    for case in ("cold", "warm_then_command", "warm"):
+        if case in out:
+            print(f"{case}: {out[case]['wall_s']} s wall, {out[case]['cpu_s']} s CPU")
     if args.profile:
         with tempfile.TemporaryDirectory() as cache:
             script = os.path.join(cache, "profile_compile.py")
