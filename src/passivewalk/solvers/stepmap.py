@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
+from passivewalk.solvers import compile_helper
 from passivewalk.solvers import integrator as I
 from passivewalk.model.dynamics import (N_STATE, N_VAR, foot_height, foot_height_gradient, foot_height_rate,
                        hip_height, jit, normal_force, rhs_work)
@@ -214,6 +215,10 @@ def _step_kernel(x0, p, rtol, atol, t_max, max_steps, hip_min, ground_tol, x_out
                 acc += DI[i, k] * Xt[k, j]
             J[i, j] = acc
     return I.STATUS_OK, nrec
+
+
+# On a cold cache, a second process compiles the generated equations meanwhile.
+compile_helper.install()
 
 
 @nb.njit(cache=True, parallel=True)

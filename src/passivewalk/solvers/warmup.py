@@ -9,11 +9,12 @@ compiles a kernel and not when it loads one from the cache.
 
 - :data:`GROUPS`: ``"gait"`` (:func:`gait_kernels`: step map, exact Jacobian, batch
   step map, a fixed point with its contact loads, a continuation) compiles the step
-  kernel and what calls it; ``"equations"`` (:func:`equations_then_basin`) meanwhile
-  compiles the large generated equations and the other kernels the step kernel and
-  the metrics call (:data:`EQUATIONS`, by explicit signature), so that the first
-  group loads them instead, then waits for the step kernel to reach the cache and
-  compiles the basin kernel, which links it.
+  kernel and what calls it; ``"equations"`` (:func:`compile_equations`) compiles the
+  large generated equations and the other kernels the step kernel and the metrics
+  call (:data:`EQUATIONS`, by explicit signature), so that a ``"gait"`` process
+  running meanwhile loads them instead; ``"basin"`` (:func:`basin_after_step_kernel`)
+  waits for the step kernel to reach the cache and compiles the basin kernel, which
+  links it.  :data:`PLANS`: which process runs which groups.
 - :func:`warm` (``passivewalk warm`` and the workflow's ``warm_cache`` job): unless
   :func:`probe` finds the cache warm, runs the groups in up to ``processes`` child
   processes at once (``python -m passivewalk.solvers.warmup GROUP ...``), waits for
@@ -39,8 +40,11 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["EQUATIONS", "GROUPS", "gait_kernels", "basin_kernel", "studies",
-           "equations_then_basin", "cache_stats", "probe", "run_groups", "warm"]
+from passivewalk.solvers import compile_helper
+
+__all__ = ["EQUATIONS", "GROUPS", "PLANS", "gait_kernels", "basin_kernel", "studies",
+           "compile_equations", "basin_after_step_kernel", "cache_stats", "probe",
+           "run_groups", "warm"]
 
 _F1, _F2, _F3, _I1 = "f8[1]", "f8[2]", "f8[3]", "i8[1]"
 
@@ -161,25 +165,37 @@ def _step_kernel_cached() -> bool:
     return _without_compiling(lambda: Walker(pre.params, Options()).step(np.asarray(pre.state, float)))[0]
 
 
-def equations_then_basin(wait_s: float | None = None) -> dict[str, Any]:
-    """The ``"equations"`` group: every :data:`EQUATIONS` kernel for its one signature;
-    then, once the step kernel is in the cache (polled, at most ``wait_s`` s, default
-    :data:`STEP_KERNEL_WAIT_S`), the basin kernel."""
+def compile_equations() -> dict[str, Any]:
+    """The ``"equations"`` group: every :data:`EQUATIONS` kernel for its one signature."""
     for module, name, args in EQUATIONS:
         dispatcher(module, name).compile(signature(args))
+    return {"kernels": len(EQUATIONS)}
+
+
+def basin_after_step_kernel(wait_s: float | None = None) -> dict[str, Any]:
+    """The ``"basin"`` group: once the step kernel is in the cache (polled, at most
+    ``wait_s`` s, default :data:`STEP_KERNEL_WAIT_S`), the basin kernel, which links it."""
     deadline = time.monotonic() + (STEP_KERNEL_WAIT_S if wait_s is None else wait_s)
     waited = time.perf_counter()
     while not _step_kernel_cached() and time.monotonic() < deadline:
         time.sleep(0.25)
     waited = time.perf_counter() - waited
-    return {"kernels": len(EQUATIONS), "waited_for_step_kernel_s": round(waited, 3),
+    return {"waited_for_step_kernel_s": round(waited, 3),
             "basin": basin_kernel(_preset().state, conv_tol=1e-3)}   # printed q*: 1e-6 off
 
 
 #: Group name -> what it compiles, in the order :func:`warm` hands them out.
 GROUPS: dict[str, Callable[[], dict[str, Any]]] = {
     "gait": gait_kernels,
-    "equations": equations_then_basin,
+    "equations": compile_equations,
+    "basin": basin_after_step_kernel,
+}
+
+#: Process count -> the groups each process runs, in order.  With one process the
+#: step kernel comes before the basin group's wait for it.
+PLANS: dict[int, list[list[str]]] = {
+    1: [["gait", "equations", "basin"]],
+    2: [["gait"], ["equations", "basin"]],
 }
 
 
@@ -260,7 +276,8 @@ def _without_compiling(fn: Callable[[], Any]) -> tuple[bool, Any, str | None]:
     result = None
     _probing.append(listener)
     try:
-        result = fn()
+        with compile_helper.suspended():      # a probe starts no helper process
+            result = fn()
     except _Compiled:
         pass
     finally:
@@ -308,8 +325,9 @@ def run_groups(names: list[str]) -> list[dict[str, Any]]:
 def _child_env() -> dict[str, str]:
     """The children's environment: this process's (so the same cache directory and
     ``NUMBA_OPT``: :func:`passivewalk.infra.cache.configure` put both there), with this
-    package's sources first on the path."""
-    env = dict(os.environ)
+    package's sources first on the path and no compile helper
+    (:mod:`passivewalk.solvers.compile_helper`)."""
+    env = dict(os.environ, **{compile_helper.ENV_SWITCH: "0"})    # the groups are the plan
     src = str(Path(__file__).resolve().parents[2])
     env["PYTHONPATH"] = os.pathsep.join([src] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     return env
@@ -321,10 +339,9 @@ def _child_command(groups: list[str]) -> list[str]:
 
 
 def _split(processes: int) -> list[list[str]]:
-    """The groups dealt out to ``processes`` children (at most one child per group)."""
-    names = list(GROUPS)
-    n = max(1, min(processes, len(names)))
-    return [names[k::n] for k in range(n)]
+    """The groups of each of ``processes`` children (:data:`PLANS`; more than two
+    processes run as two)."""
+    return PLANS[max(1, min(processes, max(PLANS)))]
 
 
 def warm(processes: int = 2, timeout: float = 900.0) -> dict[str, Any]:
@@ -372,7 +389,10 @@ def warm(processes: int = 2, timeout: float = 900.0) -> dict[str, Any]:
 
 def main(argv: list[str]) -> int:
     """A child of :func:`warm`: run the named groups, print their reports as one JSON line."""
+    import signal
     from passivewalk.infra.cache import configure
+    # stopped (the compile helper's parent exits): unwind, so numba drops its temporary files
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     configure()
     print(json.dumps(run_groups(argv)), flush=True)
     return 0

@@ -52,14 +52,20 @@ def test_probe_finds_loaded_kernels_warm(gait):
     assert r["check"]["max_abs_eigenvalue"] == pytest.approx(gait.max_abs_eigenvalue, abs=1e-9)
 
 
-def test_groups_are_dealt_to_at_most_one_process_each():
-    assert W._split(1) == [["gait", "equations"]]       # the step kernel before the wait
-    assert W._split(2) == [["gait"], ["equations"]]
+def test_groups_are_dealt_to_at_most_two_processes():
+    assert W._split(1) == [["gait", "equations", "basin"]]   # the step kernel before the wait
+    assert W._split(2) == [["gait"], ["equations", "basin"]]
     assert W._split(7) == W._split(2)
+    assert sorted(g for plan in W.PLANS.values() for part in plan for g in part) == \
+        sorted(list(W.GROUPS) * len(W.PLANS))                   # every group once per plan
     with pytest.raises(ValueError, match="processes must be >= 1"):
         W.warm(processes=0)
     with pytest.raises(ValueError, match="unknown warm-up group"):
         W.run_groups(["gait", "nope"])
+
+
+def test_children_start_no_compile_helper():
+    assert W._child_env()[W.compile_helper.ENV_SWITCH] == "0"
 
 
 def test_equations_are_leaf_kernels_of_one_signature():
@@ -93,12 +99,12 @@ def test_a_warm_cache_starts_no_process(monkeypatch):
     assert r["cache_hits"] == 7 and r["check"] == {"fixed_point": "ok"}
 
 
-def test_equations_group_waits_for_the_step_kernel_at_most_wait_s(monkeypatch, gait):
+def test_basin_group_waits_for_the_step_kernel_at_most_wait_s(monkeypatch, gait):
     monkeypatch.setattr(W, "_step_kernel_cached", lambda: False)
     t0 = time.perf_counter()
-    r = W.equations_then_basin(wait_s=0.4)
+    r = W.basin_after_step_kernel(wait_s=0.4)
     assert 0.4 <= time.perf_counter() - t0
     assert r["waited_for_step_kernel_s"] >= 0.4 and r["basin"] == "ok"
-    assert r["kernels"] == len(W.EQUATIONS)
     monkeypatch.setattr(W, "_step_kernel_cached", lambda: True)
-    assert W.equations_then_basin(wait_s=30)["waited_for_step_kernel_s"] < 0.4
+    assert W.basin_after_step_kernel(wait_s=30)["waited_for_step_kernel_s"] < 0.4
+    assert W.compile_equations() == {"kernels": len(W.EQUATIONS)}
