@@ -5,8 +5,10 @@
 Each case runs in subprocesses with ``PASSIVEWALK_CACHE_DIR`` set to a new empty
 directory:
 
-- ``cold``: ``passivewalk <command>`` alone; the command compiles every kernel it
-  needs, one after the other, in its own process.
+- ``cold``: ``passivewalk <command>`` alone: it compiles the kernels it needs while
+  one helper process compiles the generated equations into the same cache
+  (:mod:`passivewalk.solvers.compile_helper`; ``PASSIVEWALK_COMPILE_HELPER=0`` for
+  one process).
 - ``warm_then_command``: ``passivewalk warm`` (the kernel groups compiled in two
   processes at once: :mod:`passivewalk.solvers.warmup`), then the command, timed
   together (``--no-warm`` skips this case).

@@ -68,8 +68,8 @@ def test_warm_fills_an_empty_cache_then_fixed_point_compiles_nothing(tmp_path):
     assert rep["check"]["fixed_point"] == "ok" and rep["check"]["basin"] == "ok"
     assert [c["returncode"] for c in rep["groups"]] == [0, 0]
     groups = {g["group"]: g for c in rep["groups"] for g in c["reports"]}
-    assert set(groups) == {"gait", "equations"}
-    assert groups["equations"]["result"]["basin"] == "ok"
+    assert set(groups) == {"gait", "equations", "basin"}
+    assert groups["basin"]["result"]["basin"] == "ok"
     # One signature per EQUATIONS kernel: whichever process compiled it (the cache was
     # empty, so one of them did) used the listed signature, and no process another.
     seen: dict[str, set[str]] = {}
