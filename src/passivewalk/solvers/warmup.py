@@ -1,4 +1,4 @@
-"""Filling numba's on-disk cache: two kernel groups compiled in parallel processes, and a probe.
+"""Filling numba's on-disk cache: kernel groups compiled in parallel processes, and a probe.
 
 Every kernel is compiled with ``cache=True`` into the content-keyed directory of
 :mod:`passivewalk.infra.cache`, so a kernel compiled once loads in every later
@@ -16,10 +16,10 @@ compiles a kernel and not when it loads one from the cache.
   waits for the step kernel to reach the cache and compiles the basin kernel, which
   links it.  :data:`PLANS`: which process runs which groups.
 - :func:`warm` (``passivewalk warm`` and the workflow's ``warm_cache`` job): unless
-  :func:`probe` finds the cache warm, runs the groups in up to ``processes`` child
-  processes at once (``python -m passivewalk.solvers.warmup GROUP ...``), waits for
+  :func:`probe` finds the cache warm, runs the groups in up to ``processes`` (at most
+  two) child processes at once (``python -m passivewalk.solvers.warmup GROUP ...``), waits for
   them, and probes again.
-- :func:`probe`: runs :func:`studies` (both groups' calls) with a listener that
+- :func:`probe`: runs :func:`studies` (the gait and basin groups' calls) with a listener that
   stops at the first kernel numba would compile: nothing is compiled, a warm cache
   costs only the loading.
 
