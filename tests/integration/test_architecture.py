@@ -17,7 +17,7 @@ import pytest
 
 from passivewalk.infra.fingerprint import PACKAGE_ROOT, imports_of
 
-RANKS = {"infra": 0, "_warm_marker": 0, "_numba_speedups": 0, "model": 1, "solvers": 2, "analyses": 3,
+RANKS = {"infra": 0, "model": 1, "solvers": 2, "analyses": 3,
          "study": 4, "presentation": 5, "jobs": 6, "cli": 7, "__main__": 7}
 FACADE_RANK = 3
 
@@ -141,8 +141,8 @@ def test_light_imports():
     light, full = out.stdout.splitlines()
     assert light == "[]"
     assert full == "[] True True"          # the public names import the solvers on use
-    # The warm_cache job and the registry that runs it: not even numpy or pyarrow
-    # (with a filled cache the job only checks the marker, ~0.3 s in all).
+    # The warm_cache job's module and the registry that runs it: not even numpy or
+    # pyarrow on import (the job imports numba only when it runs: solvers.warmup).
     code = ("import sys\n"
             "import passivewalk.jobs.registry, passivewalk.jobs.warm\n"
             "print(sorted(m for m in ('numpy', 'numba', 'pyarrow', 'pandas', 'scipy', 'jsonschema')"

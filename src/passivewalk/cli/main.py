@@ -266,6 +266,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_optimize_parser(sub)
     from passivewalk.cli.robustness import register as register_robustness
     register_robustness(sub)
+    from passivewalk.cli.warm import register as register_warm
+    register_warm(sub)
     return ap
 
 
