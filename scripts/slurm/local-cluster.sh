@@ -4,7 +4,8 @@
 #
 #   sudo scripts/slurm/local-cluster.sh start    # install (if needed), configure, start
 #   sudo scripts/slurm/local-cluster.sh status   # the daemons' PIDs, sinfo
-#   sudo scripts/slurm/local-cluster.sh stop     # cancel the jobs, stop exactly our daemons
+#   sudo scripts/slurm/local-cluster.sh stop     # cancel the jobs, stop exactly our daemons,
+#                                                # remove the files `start` created
 #
 # For Debian 12 (SLURM 22.05 from the distribution), run as root, no systemd
 # needed: munged, slurmctld and slurmd are started by hand in the background,
@@ -19,6 +20,11 @@
 # The configuration is written to /etc/slurm/slurm.conf (the plugin's job step
 # removes SLURM_CONF before its inner srun, so it must be at the default path);
 # an existing slurm.conf that this script did not write is never touched.
+# `stop` removes it again, with every other file or directory `start` created
+# (listed in $STATE/created), so that the machine is left as found: with a
+# slurm.conf and no controller, every `scontrol show config` -- which the SLURM
+# executor plugin runs when Snakemake starts -- waits ~9 s for the controller.
+# The packages `start` installed stay installed.
 # Daemons listen on the loopback only: slurmctld 6817, slurmd 6818 (6819, the
 # slurmdbd port, is unused).  Node "pwnode", partition "debug" (the default),
 # all CPUs of the machine, RealMemory = 90 % of MemTotal.
@@ -34,7 +40,17 @@ NODE=pwnode
 PARTITION=debug
 PACKAGES=(slurmctld slurmd slurm-client munge)
 
+CREATED=$STATE/created
+
 log() { printf 'local-cluster: %s\n' "$*" >&2; }
+
+# Create directories "$@" (mkdir -p), recording in $CREATED each one that did not exist.
+make_dirs() {
+    local d
+    for d in "$@"; do
+        if [[ ! -e $d ]]; then mkdir -p "$d"; echo "$d" >>"$CREATED"; fi
+    done
+}
 die() { log "error: $*"; exit 1; }
 
 # Can this machine run the cluster?  Prints the reason if not (exit 1).
@@ -87,7 +103,8 @@ write_config() {
     local overrides=""
     if ((cpus < 2)); then cpus=2; overrides="SlurmdParameters=config_overrides"; fi
     mem=$(awk '/^MemTotal:/ {printf "%d", $2 / 1024 * 0.9}' /proc/meminfo)
-    mkdir -p /etc/slurm "$STATE/ctld" "$STATE/spool"
+    make_dirs /etc/slurm
+    mkdir -p "$STATE/ctld" "$STATE/spool"
     cat >"$CONF" <<CONF
 $MARKER
 # A one-node test cluster on the loopback (no accounting; see the script).
@@ -172,9 +189,10 @@ start() {
     if [[ ! -s /etc/munge/munge.key ]]; then
         if command -v mungekey >/dev/null; then mungekey --create --force >/dev/null
         else dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none; fi
+        echo /etc/munge/munge.key >>"$CREATED"
     fi
     chown munge:munge /etc/munge/munge.key; chmod 400 /etc/munge/munge.key
-    mkdir -p /run/munge /var/lib/munge /var/log/munge
+    make_dirs /run/munge /var/lib/munge /var/log/munge
     chown munge:munge /run/munge /var/lib/munge /var/log/munge
     if alive munged; then log "munged already running"; else
         launch munged setpriv --reuid=munge --regid=munge --init-groups /usr/sbin/munged --foreground
@@ -220,6 +238,20 @@ stop() {
         fi
         rm -f "$STATE/$name.pid"
     done
+    undo_files
+}
+
+# Remove what `start` created: the slurm.conf this script wrote, then the files and
+# (empty) directories listed in $CREATED, newest first.
+undo_files() {
+    if [[ -e $CONF ]] && grep -qF "$MARKER" "$CONF"; then rm -f "$CONF"; log "removed $CONF"; fi
+    [[ -f $CREATED ]] || return 0
+    local path
+    while read -r path; do
+        if [[ -d $path ]]; then rmdir "$path" 2>/dev/null || log "kept $path (not empty)"
+        elif [[ -e $path ]]; then rm -f "$path"; fi
+    done < <(tac "$CREATED")
+    rm -f "$CREATED"
 }
 
 status() {
