@@ -1,9 +1,78 @@
-"""Shared fixtures: the paper's preset, a walker, and its converged gait (computed once)."""
+"""Shared helpers and fixtures of the test suite.
+
+Plain helpers (``from conftest import ROOT, run_snakemake``; pyproject puts tests/ on
+the path): the repository root, the CI study's config (.test/config/config.yaml) and
+expected results, one way to build a Snakemake command and run it, one way to make a
+run directory.  Session fixtures, each computed once: the paper's preset, a walker and
+its converged gait; the CI study's 'tiny' grid computed in-process (``tiny_grid``); the
+CI study run by Snakemake (``ci_run``), which the workflow, job-order and SLURM tests
+compare against.
+"""
+
+from __future__ import annotations
+
+import copy
+import shutil
+import subprocess
+import sys
+import time
+from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from passivewalk import Walker, find_fixed_point, get_preset
+
+#: The repository root (the Snakefile, .test/, docs/, src/).
+ROOT = Path(__file__).resolve().parents[1]
+#: The CI study: tiny, finishes in seconds; its results are in EXPECTED.
+TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
+EXPECTED = ROOT / ".test" / "expected"
+
+
+@lru_cache(maxsize=1)
+def _ci_config() -> dict:
+    return yaml.safe_load(TEST_CONFIG.read_text())
+
+
+def ci_config() -> dict:
+    """The CI study's config as a dict (a fresh copy: edit it freely)."""
+    return copy.deepcopy(_ci_config())
+
+
+def snakemake_cmd(workdir: Path, *args: str) -> list[str]:
+    """The command line of Snakemake on this repository's Snakefile in ``workdir``."""
+    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+            "--directory", str(workdir), *args]
+
+
+def run_snakemake(workdir: Path, *args: str, timeout: float = 600,
+                  env: dict | None = None) -> subprocess.CompletedProcess:
+    """Snakemake run to completion in ``workdir`` (output captured as text); ``timeout``
+    in seconds."""
+    return subprocess.run(snakemake_cmd(workdir, *args), capture_output=True, text=True,
+                          timeout=timeout, env=env)
+
+
+def make_workdir(parent: Path, config: Path | dict = TEST_CONFIG) -> Path:
+    """``parent`` as a Snakemake run directory: config/config.yaml copied from a file
+    or written from a dict (the CI study by default).  Returns the resolved path."""
+    (parent / "config").mkdir(parents=True, exist_ok=True)
+    target = parent / "config" / "config.yaml"
+    if isinstance(config, dict):
+        target.write_text(yaml.safe_dump(config))
+    else:
+        shutil.copy(config, target)
+    return parent.resolve()
+
+
+def copy_run(src: Path, dst: Path) -> Path:
+    """A copy of a finished run directory that Snakemake sees as up to date (file
+    times and .snakemake/ kept); returns ``dst``."""
+    shutil.copytree(src, dst, symlinks=True)
+    return dst
 
 
 @pytest.fixture(scope="session")
@@ -26,6 +95,41 @@ def gait(walker, preset):
     fp = find_fixed_point(walker, np.array(preset.state))
     assert fp.success, fp.reason
     return fp
+
+
+@pytest.fixture(scope="session")
+def tiny_grid(tmp_path_factory):
+    """The CI study's 'tiny' grid computed in-process by the grid jobs (seed, spine,
+    each column job, aggregate): (study spec dict, part paths, aggregate path).  Read
+    it only; copy it to change it."""
+    from passivewalk.jobs import grid as JG
+    from passivewalk.study.plan import load_studies
+    d = tmp_path_factory.mktemp("tiny_grid")
+    study = load_studies(ci_config())["tiny"]
+    spec = study.to_dict()
+    JG.run_seed(spec, str(d / "seed.parquet"))
+    JG.run_spine(spec, str(d / "spine.parquet"))
+    parts = []
+    for k in range(study.n_jobs):
+        out = d / "dataset" / f"study=tiny/part-{k}.parquet"
+        JG.run_column(spec, study.job_columns(k), str(d / "spine.parquet"), str(out))
+        parts.append(out)
+    agg = d / "tiny.parquet"
+    JG.run_aggregate(spec, [str(p) for p in parts], str(agg))
+    return spec, parts, agg
+
+
+@pytest.fixture(scope="session")
+def ci_run(tmp_path_factory):
+    """The CI study run once by Snakemake from scratch (``--cores 2``, two threads per
+    spine/column job): its run directory.  Tests read it; a test that changes files
+    works on a :func:`copy_run` of it."""
+    d = make_workdir(tmp_path_factory.mktemp("ci_run"))
+    t0 = time.perf_counter()
+    r = run_snakemake(d, "--cores", "2", "--set-threads", "column=2", "spine=2")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    print(f"CI study (--cores 2): {time.perf_counter() - t0:.1f} s")
+    return d
 
 
 #: property-based cases run, by test family (filled by the hypothesis tests)

@@ -13,11 +13,10 @@ import os
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 
 #: Printed commands not run here, and why.
 SKIPPED = {
@@ -65,6 +64,7 @@ def test_readme_prints_commands():
     assert set(SKIPPED) <= set(cmds), set(SKIPPED) - set(cmds)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cmd", _commands())
 def test_readme_command_runs_as_printed(cmd, tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"), MPLBACKEND="Agg")

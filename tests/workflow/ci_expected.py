@@ -1,6 +1,7 @@
 """The CI study's results against .test/expected, one comparison for every route that
 runs it (local Snakemake, job order, SLURM): per-column tolerances of
-:mod:`passivewalk.study.golden`."""
+:mod:`passivewalk.study.golden`; and two runs of it against each other, to the last
+bit (:func:`same_content`)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,10 @@ from pathlib import Path
 
 from passivewalk.study import golden as G
 from passivewalk.study import paths as P
-from passivewalk.study.dataset import DETERMINISTIC_EXCLUDE, read_csv, read_table
+from conftest import EXPECTED
+from passivewalk.study.dataset import (DETERMINISTIC_EXCLUDE, read_csv, read_metadata,
+                                       read_table, tables_equal)
 
-EXPECTED = Path(__file__).resolve().parents[2] / ".test" / "expected"
 #: Branch and boundary tables: their test-function columns vanish at located events
 #: (rounding noise there), so floats agree to 1e-9 absolute or relative.
 LOOSE = {"*": G.Tolerance(rel=1e-9, abs=1e-9, why="test functions are 0 at events")}
@@ -57,3 +59,41 @@ def exact_mismatches(a, b, keys) -> list[str]:
     """Differences between two tables of the same computation, to the last bit
     (wall-clock columns excluded)."""
     return G.compare_golden(a, b, keys=keys, exclude=OPT_TIMING, tolerances={"*": G.Tolerance()})
+
+
+#: Metadata that names the checkout, not the computation.
+_PROVENANCE = ("git_commit", "git_dirty")
+
+
+def same_content(a: Path, b: Path, plan) -> list[str]:
+    """Every difference between the data files of two runs of ``plan`` in directories
+    ``a`` and ``b`` ([] if none): the grid parts, aggregated studies (and their
+    metadata but for the checkout), basin slices, rays, their summary, the decay
+    tables and the optimisation records, exactly (wall-clock columns excluded)."""
+    a, b = Path(a), Path(b)
+    problems = []
+    parts = lambda d: sorted(p.relative_to(d) for p in d.glob(P.PART.format(study="*", job="*")))
+    if parts(a) != parts(b):
+        problems.append(f"grid parts differ: {parts(a)} != {parts(b)}")
+    rels = [str(r) for r in parts(a) if (b / r).exists()]
+    for name in plan.studies:
+        rel = P.STUDY.format(study=name)
+        ma, mb = (read_metadata(read_table(d / rel)) for d in (a, b))
+        for m in (ma, mb):
+            for k in _PROVENANCE:
+                m.pop(k, None)
+        if ma != mb:
+            problems.append(f"{rel}: metadata differ")
+        rels.append(rel)
+    rels += [P.BASIN.format(basin=n) for n in plan.basins]
+    rels += [P.RAYS.format(rays=n) for n in plan.rays]
+    rels += [P.BASIN_SUMMARY] if plan.basins or plan.rays else []
+    rels += [P.DECAY.format(study=n) for n in plan.gaits]
+    problems += [f"{rel}: content differs" for rel in rels
+                 if not tables_equal(read_table(a / rel), read_table(b / rel))]
+    for name, spec in plan.optimize.items():
+        for rel in [*(P.OPT_START.format(opt=name, start=k) for k in range(spec.starts)),
+                    P.OPT_HISTORY.format(opt=name)]:
+            problems += [f"{rel}: {m}" for m in exact_mismatches(
+                read_table(a / rel), read_table(b / rel), ("start_id", "evaluation"))]
+    return problems

@@ -7,7 +7,7 @@
 - a writer killed with SIGKILL mid-write leaves no partial Parquet file, and the
   next write of the same file succeeds;
 - job order does not change the dataset: the CI study with its last column built
-  first equals the committed expected results;
+  first equals the session's CI run and the committed expected results;
 - configs: random keys, types and ranges fail with a message naming the key
   (hypothesis), names cannot leave results/, and nothing is eval'ed or unpickled.
 """
@@ -18,51 +18,37 @@ import errno
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ci_expected import mismatches
-from conftest import count_case
+from conftest import TEST_CONFIG, ROOT, ci_config, copy_run, count_case, make_workdir, run_snakemake
 from passivewalk.study import dataset as D
 from passivewalk.jobs import grid as JG
 from passivewalk.study import config as SC
 from passivewalk.study import plan as SP
+from passivewalk.study import paths as P
 from passivewalk.study import specs as SS
 from passivewalk.study.schema import SCHEMA_PATH
 
-ROOT = Path(__file__).resolve().parents[2]
-TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
 
-
-@pytest.fixture(scope="module")
-def tiny_parts(tmp_path_factory):
-    """The CI study's 'tiny' grid computed in-process: its parts and aggregate."""
-    d = tmp_path_factory.mktemp("faults")
-    cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    study = SP.load_studies(cfg)["tiny"]
-    spec = study.to_dict()
-    JG.run_seed(spec, str(d / "seed.parquet"))
-    JG.run_spine(spec, str(d / "spine.parquet"))
-    parts = []
-    assert study.n_jobs >= 2
-    for k in range(study.n_jobs):
-        out = d / "dataset" / f"study=tiny/part-{k}.parquet"
-        JG.run_column(spec, study.job_columns(k), str(d / "spine.parquet"), str(out))
-        parts.append(str(out))
-    agg = d / "tiny.parquet"
-    JG.run_aggregate(spec, parts, str(agg))
-    return spec, parts, agg
+@pytest.fixture()
+def tiny_parts(tiny_grid, tmp_path):
+    """A copy of the CI study's 'tiny' grid (tests/conftest.py): its parts and aggregate."""
+    spec, parts, agg = tiny_grid
+    d = tmp_path / "faults"
+    shutil.copytree(agg.parent, d)
+    return spec, [str(d / Path(p).relative_to(agg.parent)) for p in parts], d / agg.name
 
 
 def test_corrupt_part_names_the_file_and_overwrites_nothing(tiny_parts, tmp_path):
@@ -143,31 +129,35 @@ def test_sigkill_mid_write_leaves_no_partial_parquet(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["part-0.parquet"]
 
 
-def _snakemake(workdir, *args):
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-           "--directory", str(workdir), *args, "--cores", "2"]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-
-
 @pytest.mark.slow
-def test_job_order_does_not_change_results(tmp_path):
-    """The last column job built first, on its own, then the rest: same results as
-    the committed expected ones (which the default scheduling produced)."""
-    (tmp_path / "config").mkdir()
-    (tmp_path / "config" / "config.yaml").write_text(TEST_CONFIG.read_text())
-    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+def test_job_order_does_not_change_results(ci_run, tmp_path):
+    """The last column job built first, on its own, then the rest: the same grid as the
+    session's CI run (which the default scheduling built), to the last bit, and as the
+    committed expected results.  It starts from a copy of that run without the grid's
+    parts and aggregate: the seed and spine, which every column needs first in any
+    order, are the run's."""
+    d = copy_run(ci_run, tmp_path / "w")
+    shutil.rmtree(d / "results" / "dataset" / "study=tiny")
+    (d / P.STUDY.format(study="tiny")).unlink()
+    cfg = ci_config()
     last = SP.load_studies(cfg)["tiny"].n_jobs - 1
-    r = _snakemake(tmp_path, f"results/dataset/study=tiny/part-{last}.parquet")
+    r = run_snakemake(d, P.PART.format(study="tiny", job=last), "--cores", "2")
     assert r.returncode == 0, r.stderr[-2000:]
-    r = _snakemake(tmp_path, "results/studies/tiny.parquet", "results/studies/paper.parquet")
+    assert re.search(r"^column\s+1$", r.stdout + r.stderr, re.M), r.stderr[-2000:]
+    r = run_snakemake(d, P.STUDY.format(study="tiny"), P.STUDY.format(study="paper"),
+                      "--cores", "2")
     assert r.returncode == 0, r.stderr[-2000:]
-    assert mismatches(tmp_path, SP.load_plan(cfg), studies=("paper", "tiny")) == []
+    plan = SP.load_plan(cfg)
+    assert mismatches(d, plan, studies=("paper", "tiny")) == []
+    for rel in [P.STUDY.format(study="tiny"),
+                *(P.PART.format(study="tiny", job=k) for k in range(last + 1))]:
+        assert D.tables_equal(D.read_table(d / rel), D.read_table(ci_run / rel)), rel
 
 
 # --- configs -----------------------------------------------------------------------
 
 SCHEMA = str(SCHEMA_PATH)
-BASE = yaml.safe_load(TEST_CONFIG.read_text())
+BASE = ci_config()
 
 
 def _check(cfg):
@@ -306,12 +296,10 @@ def test_names_cannot_leave_results(name):
         _check(cfg)
 
 
+@pytest.mark.slow
 def test_every_output_is_under_results_or_logs(tmp_path):
-    (tmp_path / "config").mkdir()
-    (tmp_path / "config" / "config.yaml").write_text((ROOT / "config" / "config.yaml").read_text())
-    r = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-                        "--directory", str(tmp_path), "--cores", "1", "-n", "--summary"],
-                       capture_output=True, text=True, timeout=600)
+    d = make_workdir(tmp_path, ROOT / "config" / "config.yaml")
+    r = run_snakemake(d, "--cores", "1", "-n", "--summary")
     assert r.returncode == 0, r.stderr[-2000:]
     outputs = [line.split("\t")[0] for line in r.stdout.splitlines()
                if "\t" in line and not line.startswith("output_file")]
@@ -332,6 +320,7 @@ def test_no_eval_exec_or_pickle_of_inputs():
     assert not hits, hits
 
 
+@pytest.mark.slow
 def test_config_is_read_safely(tmp_path):
     from passivewalk.study.configio import ConfigFileError, load_config_yaml, merge_config
     evil = tmp_path / "evil.yaml"
@@ -345,15 +334,11 @@ def test_config_is_read_safely(tmp_path):
     cfg = {"configfile": str(TEST_CONFIG), "figures": False}
     merge_config(cfg)
     assert cfg["figures"] is False and "tiny" in cfg["studies"] and "configfile" not in cfg
-    r = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-                        "--directory", str(tmp_path), "--cores", "1", "-n",
-                        "--config", f"configfile={evil}"],
-                       capture_output=True, text=True, timeout=300)
+    r = run_snakemake(tmp_path, "--cores", "1", "-n", "--config", f"configfile={evil}",
+                      timeout=300)
     assert r.returncode != 0 and "__use_yte__" in (r.stdout + r.stderr)
-    r = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-                        "--directory", str(tmp_path), "--cores", "1", "-n",
-                        "--config", f"configfile={TEST_CONFIG}"],
-                       capture_output=True, text=True, timeout=300)
+    r = run_snakemake(tmp_path, "--cores", "1", "-n", "--config", f"configfile={TEST_CONFIG}",
+                      timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
 
 

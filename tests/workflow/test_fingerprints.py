@@ -17,17 +17,15 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from passivewalk.infra.fingerprint import closure, fingerprint
 from passivewalk.jobs.registry import RULES, code_of
+from conftest import ROOT, make_workdir, run_snakemake
 
-ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "src"
-TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
 
 GRID = {"warm_cache", "seed", "spine", "column", "aggregate", "reproduction"}
 FIGURES = {"stability_map", "basin_figure", "ray_figure", "eigenvalue_figure", "decay_figure",
@@ -36,10 +34,7 @@ OPTIMIZE = {"optimize_start", "optimize_finish"}
 
 
 def _snakemake(workdir: Path, src: Path, *args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PYTHONPATH=str(src))
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-           "--directory", str(workdir), *args]
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
+    r = run_snakemake(workdir, *args, timeout=300, env=dict(os.environ, PYTHONPATH=str(src)))
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     return r
 
@@ -64,9 +59,7 @@ def _edited_copy(tmp: Path, name: str, module: str) -> Path:
 @pytest.fixture(scope="module")
 def touched(tmp_path_factory):
     """The CI study's outputs, all recorded as up to date for the current code."""
-    d = tmp_path_factory.mktemp("fingerprints")
-    (d / "config").mkdir()
-    shutil.copy(TEST_CONFIG, d / "config" / "config.yaml")
+    d = make_workdir(tmp_path_factory.mktemp("fingerprints"))
     summary = _snakemake(d, SRC, "--summary").stdout
     outputs = [line.split("\t")[0] for line in summary.splitlines()[1:] if "\t" in line]
     assert "results/report.html" in outputs and len(outputs) > 20
@@ -84,6 +77,7 @@ def test_each_rule_has_its_jobs_fingerprint():
     assert "passivewalk.analyses.basin" not in closure("passivewalk.jobs.grid")
 
 
+@pytest.mark.slow
 def test_edit_of_the_basin_module_reruns_basin_jobs_only(touched, tmp_path):
     src = _edited_copy(tmp_path, "basin_edit", "analyses/basin.py")
     planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
@@ -92,12 +86,14 @@ def test_edit_of_the_basin_module_reruns_basin_jobs_only(touched, tmp_path):
     assert "stability_map" not in planned and "gait_figure" not in planned
 
 
+@pytest.mark.slow
 def test_edit_of_the_figure_code_reruns_figures_and_report_only(touched, tmp_path):
     src = _edited_copy(tmp_path, "figures_edit", "presentation/figures.py")
     planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
     assert planned == FIGURES | {"report"}, planned
 
 
+@pytest.mark.slow
 def test_edit_of_the_search_reruns_optimize_jobs_only(touched, tmp_path):
     src = _edited_copy(tmp_path, "search_edit", "analyses/optimize/search.py")
     planned = _planned_rules(_snakemake(touched, src, "-n").stdout)
@@ -106,6 +102,7 @@ def test_edit_of_the_search_reruns_optimize_jobs_only(touched, tmp_path):
     assert "passivewalk.analyses.optimize.search" not in closure("passivewalk.jobs.grid")
 
 
+@pytest.mark.slow
 def test_edit_of_the_branch_solver_reruns_branch_jobs_only(touched, tmp_path):
     """solvers/branch.py: the branch and boundary jobs and what reads them (their
     figures, the stability maps the curves are drawn on, the report); no grid job."""
@@ -116,6 +113,7 @@ def test_edit_of_the_branch_solver_reruns_branch_jobs_only(touched, tmp_path):
     assert "passivewalk.presentation.figures" not in closure("passivewalk.jobs.branch")
 
 
+@pytest.mark.slow
 def test_without_an_edit_nothing_reruns(touched):
     """The control: the touched outputs are up to date for the unedited code."""
     assert _planned_rules(_snakemake(touched, SRC, "-n").stdout) == set()

@@ -8,15 +8,19 @@ it.  The tests are skipped, with the script's reason, only where it cannot run
 
 * The CI study (.test/config/config.yaml) through ``--workflow-profile
   workflow/profiles/slurm``: every rule that is not a ``localrule`` is a SLURM
-  job (sbatch, then the plugin's job step srun's the rule); its aggregated
-  results are compared with the committed expected results exactly as the
-  local CI study is (tests/workflow/test_workflow.py: rows sorted, floats to 1e-9).
+  job (sbatch, then the plugin's job step srun's the rule); its data files are
+  identical, to the last bit, to those of the session's local CI run
+  (``ci_run`` of tests/conftest.py, itself compared with .test/expected).
 * A fault: a grid-column job (31 rows) is cancelled by the scheduler
   (``scancel``) while it computes; Snakemake (``retries: 1`` in the profile)
   submits it again, no partial or temporary file is left, and its result is
   identical (same content and metadata) to an uninterrupted local run's.  (The
   SLURM run starts from a copy of the local run minus that column's file, so
   that it has one job to do.)
+
+* The machine as found: after the cluster stops, ``snakemake --version`` starts as
+  fast as before it started (the plugin's import runs ``scontrol show config``,
+  which waits ~9 s for a stopped controller if a slurm.conf is left behind).
 
 Job states come from ``squeue`` (``--slurm-status-command squeue``; the test
 cluster has no accounting, see the script).  Every Snakemake run is under
@@ -26,25 +30,26 @@ after a run are cancelled, so a hang cannot eat the CI budget.
 
 from __future__ import annotations
 
+import math
 import os
-import shutil
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-import yaml
 
-from ci_expected import mismatches
+from ci_expected import same_content
+from conftest import ROOT, ci_config, copy_run, make_workdir, snakemake_cmd
 from passivewalk.study import dataset as D
 from passivewalk.study.plan import load_plan
 
-ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "scripts" / "slurm" / "local-cluster.sh"
 PROFILE = ROOT / "workflow" / "profiles" / "slurm"
-TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
-EXPECTED = ROOT / ".test" / "expected"
+#: Where SLURM's commands look for their configuration (the script writes it there).
+SLURM_CONF = Path("/etc/slurm/slurm.conf")
+MARKER = "# written by passivewalk scripts/slurm/local-cluster.sh"
 
 pytestmark = [pytest.mark.slurm, pytest.mark.slow]
 
@@ -57,6 +62,35 @@ def _script(cmd: str, timeout: float) -> subprocess.CompletedProcess:
                           timeout=timeout)
 
 
+def snakemake_start_seconds() -> float:
+    """Wall seconds of ``snakemake --version`` (the executor plugins are imported),
+    the best of two runs."""
+    best = math.inf
+    for _ in range(2):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "snakemake", "--version"], check=True,
+                       capture_output=True, timeout=300)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+@dataclass
+class Cluster:
+    """The session's test cluster: whether this session started it, and how long a
+    Snakemake start took before (seconds; None if the cluster was already up)."""
+
+    started: bool
+    start_seconds_before: float | None = None
+    stopped: bool = False
+
+    def stop(self) -> None:
+        """Stop the cluster if this session started it (once)."""
+        if self.started and not self.stopped:
+            self.stopped = True
+            r = _script("stop", 120)
+            assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+
+
 @pytest.fixture(scope="session")
 def cluster():
     """A running one-node SLURM cluster (started here, and stopped, if needed)."""
@@ -65,16 +99,15 @@ def cluster():
         pytest.skip(f"no local SLURM test cluster: {(check.stdout + check.stderr).strip()}")
     # The plugin is a [test] dependency: its absence is a failure, not a skip.
     import snakemake_executor_plugin_slurm  # noqa: F401
-    started = _script("status", 60).returncode != 0
-    if started:
+    c = Cluster(started=_script("status", 60).returncode != 0)
+    if c.started:
+        c.start_seconds_before = snakemake_start_seconds()
         t0 = time.perf_counter()
         r = _script("start", 1200)
         assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
         print(f"SLURM cluster set up in {time.perf_counter() - t0:.1f} s")
-    yield
-    if started:
-        r = _script("stop", 120)
-        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    yield c
+    c.stop()
 
 
 def _jobs(workdir: Path) -> list[dict[str, str]]:
@@ -125,28 +158,17 @@ def _strays_after_cancel(jobid: str, grace: float = 20.0) -> list[int]:
 
 def _command(workdir: Path, *args: str) -> list[str]:
     return ["timeout", "-k", "10", str(RUN_TIMEOUT),
-            sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-            "--directory", str(workdir), "--workflow-profile", str(PROFILE),
-            # the test cluster has no accounting: states from squeue (MinJobAge = 3600 s)
-            "--slurm-status-command", "squeue",
-            "--slurm-init-seconds-before-status-checks", "2", *args]
-
-
-def _workdir(tmp_path_factory, name: str, config: dict) -> Path:
-    d = tmp_path_factory.mktemp(name)
-    (d / "config").mkdir()
-    (d / "config" / "config.yaml").write_text(yaml.safe_dump(config))
-    return d.resolve()
-
-
-def _ci_config() -> dict:
-    return yaml.safe_load(TEST_CONFIG.read_text())
+            *snakemake_cmd(workdir, "--workflow-profile", str(PROFILE),
+                           # the test cluster has no accounting: states from squeue
+                           # (MinJobAge = 3600 s)
+                           "--slurm-status-command", "squeue",
+                           "--slurm-init-seconds-before-status-checks", "2", *args)]
 
 
 @pytest.fixture(scope="module")
 def slurm_run(cluster, tmp_path_factory):
     """The CI study, every non-local job on SLURM."""
-    d = _workdir(tmp_path_factory, "slurm_ci", _ci_config())
+    d = make_workdir(tmp_path_factory.mktemp("slurm_ci"))
     t0 = time.perf_counter()
     try:
         r = subprocess.run(_command(d), capture_output=True, text=True,
@@ -159,12 +181,9 @@ def slurm_run(cluster, tmp_path_factory):
     return d, r.stdout + r.stderr
 
 
-def test_ci_study_on_slurm_matches_expected(slurm_run):
+def test_ci_study_on_slurm_equals_the_local_run(slurm_run, ci_run):
     d, out = slurm_run
-    cfg = _ci_config()
-    plan = load_plan(cfg)
-    # Same comparison as the local CI study (tests/workflow/ci_expected.py).
-    assert mismatches(d, plan) == []
+    assert same_content(d, ci_run, load_plan(ci_config())) == []
     assert (d / "results" / "report.html").is_file()
 
 
@@ -183,7 +202,7 @@ def test_jobs_ran_as_slurm_jobs(slurm_run):
 def _fault_config() -> dict:
     """The CI study's ``tiny`` grid with 31 hip widths instead of 3 (a column job
     computes for about a second: time to cancel it mid-run), no figures."""
-    cfg = _ci_config()
+    cfg = ci_config()
     cfg["studies"]["tiny"]["grid"][1]["count"] = 31
     cfg["figures"] = False
     return cfg
@@ -199,10 +218,9 @@ TARGET = f"results/dataset/study=tiny/part-{FAULT_JOB}.parquet"
 def local_run(tmp_path_factory):
     """The fault config's column FAULT_JOB (and what it needs: warm cache, seed,
     spine), uninterrupted, on this machine without SLURM."""
-    d = _workdir(tmp_path_factory, "local_fault", _fault_config())
-    cmd = ["timeout", "-k", "10", str(RUN_TIMEOUT), sys.executable, "-m", "snakemake",
-           "--snakefile", str(ROOT / "Snakefile"), "--directory", str(d), TARGET,
-           "--cores", "2", "--set-threads", "column=2", "spine=2"]
+    d = make_workdir(tmp_path_factory.mktemp("local_fault"), _fault_config())
+    cmd = ["timeout", "-k", "10", str(RUN_TIMEOUT),
+           *snakemake_cmd(d, TARGET, "--cores", "2", "--set-threads", "column=2", "spine=2")]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=RUN_TIMEOUT + 60)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     return d
@@ -213,8 +231,7 @@ def cancelled_run(cluster, local_run, tmp_path_factory):
     """A copy of the local run without column FAULT_JOB's file (so that only that
     job is to do), run on SLURM; the job is scancel'ed while it computes (its log
     has a row, its Parquet file does not exist yet)."""
-    d = tmp_path_factory.mktemp("slurm_fault").resolve() / "w"
-    shutil.copytree(local_run, d, symlinks=True)     # keeps mtimes: nothing else reruns
+    d = copy_run(local_run, tmp_path_factory.mktemp("slurm_fault").resolve() / "w")
     (d / TARGET).unlink()
     log = d / "logs" / "tiny" / f"columns-{FAULT_JOB}.log"
     log.unlink()
@@ -279,3 +296,18 @@ def test_cancelled_run_results_identical_to_uninterrupted(cancelled_run, local_r
     assert D.tables_equal(a, b)
     ma, mb = D.read_metadata(a), D.read_metadata(b)
     assert ma == mb
+
+
+# Last in this file: it stops the cluster.
+def test_snakemake_starts_as_fast_after_the_cluster_stops(cluster):
+    """Leave the machine as found: once the cluster this session started is stopped,
+    no slurm.conf of the script is left, and a Snakemake start takes no longer than
+    before the cluster started (generous bounds for a loaded machine; a start that
+    waits ~9 s for a stopped controller fails them)."""
+    if not cluster.started:
+        pytest.skip("the cluster was running before this session; it is left running")
+    cluster.stop()
+    assert not (SLURM_CONF.exists() and MARKER in SLURM_CONF.read_text())
+    before, after = cluster.start_seconds_before, snakemake_start_seconds()
+    print(f"snakemake --version: {before:.2f} s before the cluster, {after:.2f} s after")
+    assert after <= 1.5 * before + 3.0, (before, after)

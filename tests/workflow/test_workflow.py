@@ -1,11 +1,12 @@
 """End to end: the Snakemake workflow on the CI study (.test/config/config.yaml).
 
 Runs snakemake as a subprocess in temporary directories (``--directory``), each
-variant once per session (module-scoped fixtures):
+variant once per session:
 
-* run A: ``--cores 2`` (two threads per spine/column job) from scratch;
-  its aggregated studies and its basin slice are compared with the committed
-  expected results (.test/expected/*.csv: rows sorted, floats to 1e-9);
+* run A, the session's one CI run (``ci_run`` of tests/conftest.py): ``--cores 2``
+  (two threads per spine/column job) from scratch; its aggregated studies and its
+  basin slice are compared with the committed expected results
+  (.test/expected/*.csv: rows sorted, floats to 1e-9);
 * run B: ``--cores 1``, killed (SIGKILL of the whole process group) in the
   middle of a column job, unlocked and rerun (both: every data file, no
   figures): no partial Parquet after the kill, the rerun computes only what
@@ -24,10 +25,8 @@ from __future__ import annotations
 import dataclasses
 import os
 import re
-import shutil
 import signal
 import subprocess
-import sys
 import time
 from html.parser import HTMLParser
 from pathlib import Path
@@ -38,60 +37,40 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from ci_expected import exact_mismatches, mismatches
+from ci_expected import mismatches, same_content
+from conftest import ROOT, ci_config, make_workdir, run_snakemake, snakemake_cmd
 from passivewalk.study import dataset as D
 from passivewalk.study import paths as P
 from passivewalk.study import config as SC
 from passivewalk.study import plan as SP
 from passivewalk.study import specs as SS
 
-ROOT = Path(__file__).resolve().parents[2]
-TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
-EXPECTED = ROOT / ".test" / "expected"
+DEFAULT_CONFIG = ROOT / "config" / "config.yaml"
 
 pytestmark = pytest.mark.slow
 
 
-def snakemake(workdir: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-           "--directory", str(workdir), *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-
-
-def _workdir(tmp_path_factory, name: str, config: Path | dict = TEST_CONFIG) -> Path:
-    d = tmp_path_factory.mktemp(name)
-    (d / "config").mkdir()
-    if isinstance(config, dict):
-        (d / "config" / "config.yaml").write_text(yaml.safe_dump(config))
-    else:
-        shutil.copy(config, d / "config" / "config.yaml")
-    return d
-
-
 def _studies() -> dict[str, SC.Study]:
-    return SP.load_studies(yaml.safe_load(TEST_CONFIG.read_text()))
+    return SP.load_studies(ci_config())
 
 
 def _basins() -> dict[str, SS.BasinSpec]:
-    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    cfg = ci_config()
     return SS.load_basins(cfg, SP.load_studies(cfg))
 
 
 def _rays() -> dict[str, SS.RaySpec]:
-    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    cfg = ci_config()
     return SS.load_rays(cfg, SP.load_studies(cfg))
 
 
 def _gaits() -> dict[str, SS.GaitFigures]:
-    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    cfg = ci_config()
     return SS.load_gaits(cfg, SP.load_studies(cfg))
 
 
 def _optimizations() -> dict:
-    return SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text())).optimize
-
-
-#: Wall-clock columns of an optimisation's records (the rest is a function of the seed).
+    return _plan().optimize
 
 
 def _figures(workdir: Path) -> list[Path]:
@@ -117,16 +96,11 @@ def _parts(workdir: Path) -> list[Path]:
 
 
 @pytest.fixture(scope="module")
-def run_a(tmp_path_factory):
-    d = _workdir(tmp_path_factory, "run_a")
-    t0 = time.perf_counter()
-    # Two threads per spine/column job (the rules default to one): run B, with
-    # one core and one thread, must give the same content.
-    r = snakemake(d, "--cores", "2", "--set-threads", "column=2", "spine=2")
-    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    assert "threads=2" in (d / "logs" / "tiny" / "columns-0.log").read_text()
-    print(f"run A (--cores 2): {time.perf_counter() - t0:.1f} s")
-    return d
+def run_a(ci_run):
+    """The session's CI run; two threads per spine/column job (the rules default to
+    one): run B, with one core and one thread, must give the same content."""
+    assert "threads=2" in (ci_run / "logs" / "tiny" / "columns-0.log").read_text()
+    return ci_run
 
 
 @pytest.fixture(scope="module")
@@ -134,10 +108,9 @@ def run_b(tmp_path_factory, run_a):
     """--cores 1, SIGKILLed mid-job, then unlocked and rerun to completion -- of
     every data file (studies, basins, rays, decay, optimisation, branches,
     boundaries); figures, the animation and the report are run A's business."""
-    d = _workdir(tmp_path_factory, "run_b")
+    d = make_workdir(tmp_path_factory.mktemp("run_b"))
     targets = P.all_outputs(dataclasses.replace(_plan(), figures=False))
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-           "--directory", str(d), "--cores", "1", *targets]
+    cmd = snakemake_cmd(d, "--cores", "1", *targets)
     out = open(d / "interrupted.out", "w")
     proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
     logs = d / "logs" / "tiny"
@@ -167,10 +140,10 @@ def run_b(tmp_path_factory, run_a):
     state["readable"] = {}
     for p in (d / "results").rglob("*.parquet"):
         state["readable"][str(p.relative_to(d))] = pq.read_table(p).num_rows
-    r = snakemake(d, "--unlock")
+    r = run_snakemake(d, "--unlock")
     assert r.returncode == 0, r.stderr[-2000:]
     t0 = time.perf_counter()
-    r = snakemake(d, "--cores", "1", *targets)
+    r = run_snakemake(d, "--cores", "1", *targets)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     print(f"run B rerun (--cores 1): {time.perf_counter() - t0:.1f} s")
     state["rerun_stdout"] = r.stdout + r.stderr
@@ -202,7 +175,7 @@ def test_outputs_exist(run_a):
 def test_matches_expected_results(run_a):
     """Studies, basin slices, rays, their summary and the decay tables against
     .test/expected with per-column tolerances (tests/workflow/ci_expected.py)."""
-    plan = SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text()))
+    plan = _plan()
     assert mismatches(run_a, plan) == []
 
 
@@ -211,7 +184,7 @@ def test_optimisation_history_matches_expected(run_a):
     records as .test/expected (per-column tolerances), but for the wall-clock columns;
     the optimum file says how the search ended."""
     import json
-    plan = SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text()))
+    plan = _plan()
     assert plan.optimize and mismatches(run_a, plan) == []
     for name, spec in _optimizations().items():
         opt = json.loads((run_a / P.OPT_OPTIMUM.format(opt=name)).read_text())
@@ -236,7 +209,7 @@ def test_basin_slice(run_a):
 
 
 def _plan():
-    return SP.load_plan(yaml.safe_load(TEST_CONFIG.read_text()))
+    return SP.load_plan(ci_config())
 
 
 def test_branches_and_boundaries_match_expected(run_a):
@@ -385,7 +358,7 @@ def test_report(run_a, tmp_path, monkeypatch):
 
 def test_snakemake_report(run_a):
     out = run_a / "results" / "snakemake-report.html"
-    r = snakemake(run_a, "--report", str(out), timeout=300)
+    r = run_snakemake(run_a, "--report", str(out), timeout=300)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     text = out.read_text(errors="replace")
     assert "tiny_stability.png" in text and "paper_walker.gif" in text
@@ -458,7 +431,7 @@ def test_reproduction_of_the_paper(run_a):
 
 
 def test_second_invocation_has_nothing_to_do(run_a):
-    r = snakemake(run_a, "--cores", "2", "--dry-run")
+    r = run_snakemake(run_a, "--cores", "2", "--dry-run")
     assert r.returncode == 0
     assert "Nothing to be done" in r.stdout + r.stderr
 
@@ -492,33 +465,7 @@ def test_rerun_completes_only_what_is_missing(run_b):
 
 def test_rerun_and_cores_give_identical_content(run_a, run_b):
     d, _ = run_b
-    for name in _studies():
-        a = D.read_table(run_a / P.STUDY.format(study=name))
-        b = D.read_table(d / P.STUDY.format(study=name))
-        assert D.tables_equal(a, b), name
-        ma, mb = D.read_metadata(a), D.read_metadata(b)
-        for m in (ma, mb):
-            m.pop("git_commit", None)
-            m.pop("git_dirty", None)
-        assert ma == mb
-    for name in _basins():
-        a = D.read_table(run_a / P.BASIN.format(basin=name))
-        b = D.read_table(d / P.BASIN.format(basin=name))
-        assert D.tables_equal(a, b), name
-    others = [f"basins/rays/{n}.parquet" for n in _rays()] + ["basins/summary.parquet"]
-    others += [f"gaits/{n}_decay.parquet" for n in _gaits()]
-    for rel in others:
-        a, b = D.read_table(run_a / "results" / rel), D.read_table(d / "results" / rel)
-        assert D.tables_equal(a, b), rel
-    for name, spec in _optimizations().items():
-        rels = [P.OPT_START.format(opt=name, start=k) for k in range(spec.starts)]
-        for rel in [*rels, P.OPT_HISTORY.format(opt=name)]:
-            a, b = D.read_table(run_a / rel), D.read_table(d / rel)
-            assert exact_mismatches(a, b, ("start_id", "evaluation")) == [], rel
-    pa_ = {p.relative_to(run_a): D.read_table(p) for p in _parts(run_a)}
-    pb_ = {p.relative_to(d): D.read_table(p) for p in _parts(d)}
-    assert pa_.keys() == pb_.keys()
-    assert all(D.tables_equal(pa_[k], pb_[k]) for k in pa_)
+    assert same_content(run_a, d, _plan()) == []
 
 
 # --- query examples ---------------------------------------------------------------------
@@ -566,17 +513,17 @@ def test_query_example(run_a, name, code, monkeypatch):
 # --- configs -----------------------------------------------------------------------------
 
 def test_lint_is_clean(tmp_path_factory):
-    d = _workdir(tmp_path_factory, "lint", ROOT / "config" / "config.yaml")
-    r = snakemake(d, "--lint", timeout=300)
+    d = make_workdir(tmp_path_factory.mktemp("lint"), DEFAULT_CONFIG)
+    r = run_snakemake(d, "--lint", timeout=300)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     assert "Congratulations" in r.stdout + r.stderr
 
 
 def test_dry_run_of_the_default_config(tmp_path_factory):
-    d = _workdir(tmp_path_factory, "dry", ROOT / "config" / "config.yaml")
-    r = snakemake(d, "--dry-run", "--cores", "2")
+    d = make_workdir(tmp_path_factory.mktemp("dry"), DEFAULT_CONFIG)
+    r = run_snakemake(d, "--dry-run", "--cores", "2")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg = yaml.safe_load(DEFAULT_CONFIG.read_text())
     studies = SP.load_studies(cfg)
     n_jobs = sum(s.n_jobs for s in studies.values())
     assert re.search(rf"column\s+{n_jobs}\b", r.stdout), r.stdout[-2000:]
@@ -584,7 +531,7 @@ def test_dry_run_of_the_default_config(tmp_path_factory):
 
 
 def _bad(edit):
-    cfg = yaml.safe_load(TEST_CONFIG.read_text())
+    cfg = ci_config()
     edit(cfg)
     return cfg
 
@@ -619,9 +566,8 @@ BAD_CONFIGS = {
 def test_bad_configs_fail_before_any_job(tmp_path_factory):
     procs = {}
     for label, (edit, _) in BAD_CONFIGS.items():
-        d = _workdir(tmp_path_factory, "bad", _bad(edit))
-        cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-               "--directory", str(d), "--cores", "1"]
+        d = make_workdir(tmp_path_factory.mktemp("bad"), _bad(edit))
+        cmd = snakemake_cmd(d, "--cores", "1")
         procs[label] = (d, subprocess.Popen(cmd, stdout=subprocess.PIPE,
                                             stderr=subprocess.STDOUT, text=True))
     for label, (d, proc) in procs.items():

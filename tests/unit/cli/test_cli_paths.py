@@ -20,8 +20,8 @@ import pytest
 from passivewalk import __version__
 from passivewalk.infra import cache as _cache
 from passivewalk.cli import main
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[3]
 
 
 def _json(capsys):
@@ -174,7 +174,7 @@ def test_compile_cache_hash_follows_kernel_sources(tmp_path, monkeypatch):
     """The cache directory's hash changes when a module with kernels (or the generated
     equations) changes, and not when a module without kernels does."""
     pkg = tmp_path / "passivewalk"
-    shutil.copytree(Path(_cache.__file__).parent, pkg,
+    shutil.copytree(Path(_cache.__file__).parents[1], pkg,
                     ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(_cache, "_PKG", pkg)
     h0 = _cache.source_hash()

@@ -2,7 +2,6 @@
 
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,10 +9,10 @@ import pytest
 from passivewalk.model import _generated as G
 from passivewalk.model import dynamics as D
 from passivewalk.model import impact as IM
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[3]
 
-
+@pytest.mark.slow
 def test_committed_code_is_what_the_script_generates(tmp_path):
     out = tmp_path / "gen.py"
     subprocess.run([sys.executable, str(ROOT / "scripts" / "derive_equations.py"),

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
+from conftest import ROOT, ci_config
 from passivewalk.analyses.branches import run_branch
 from passivewalk.jobs import branch as JB
 from passivewalk.jobs.branch_figures import branch_records, run_branch_figure
@@ -22,8 +23,7 @@ from passivewalk.study.branches import BoundarySpec, BranchSpec
 from passivewalk.study.dataset import read_metadata, read_table
 from passivewalk.study.plan import load_plan
 
-ROOT = Path(__file__).resolve().parents[3]
-TEST_CONFIG = yaml.safe_load((ROOT / ".test" / "config" / "config.yaml").read_text())
+TEST_CONFIG = ci_config()
 DEFAULT_CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 
 

@@ -7,20 +7,13 @@ tolerance 1e-9 * max(1, |a|, |b|) did not check (residual, the zero eigenvalue,
 the ~3e-3 clearance).
 """
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 
-from passivewalk.jobs import grid as JG
+from conftest import EXPECTED
 from passivewalk.study import dataset as D
 from passivewalk.study import golden as G
-from passivewalk.study.plan import load_studies
-
-ROOT = Path(__file__).resolve().parents[3]
-EXPECTED = ROOT / ".test" / "expected"
 
 
 @pytest.fixture(scope="module")
@@ -82,19 +75,8 @@ def test_nan_and_missing():
     assert tol.agree(a, b).tolist() == [True, False, False, True]
 
 
-def test_fresh_computation_agrees_with_expected(tmp_path):
+def test_fresh_computation_agrees_with_expected(tiny_grid):
     """The CI study 'tiny' computed in-process now agrees, column by column, with the
     committed expected rows (so the tolerances are not tighter than reproducibility)."""
-    cfg = yaml.safe_load((ROOT / ".test" / "config" / "config.yaml").read_text())
-    study = load_studies(cfg)["tiny"]
-    spec = study.to_dict()
-    JG.run_seed(spec, str(tmp_path / "seed.parquet"))
-    JG.run_spine(spec, str(tmp_path / "spine.parquet"))
-    parts = []
-    for k in range(study.n_jobs):
-        out = tmp_path / f"part-{k}.parquet"
-        JG.run_column(spec, study.job_columns(k), str(tmp_path / "spine.parquet"), str(out))
-        parts.append(str(out))
-    JG.run_aggregate(spec, parts, str(tmp_path / "tiny.parquet"))
-    assert G.compare_with_expected(str(tmp_path / "tiny.parquet"),
-                                   str(EXPECTED / "tiny.csv")) == []
+    _, _, agg = tiny_grid
+    assert G.compare_with_expected(str(agg), str(EXPECTED / "tiny.csv")) == []
