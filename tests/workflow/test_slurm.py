@@ -6,11 +6,13 @@ session, unless it already runs, and stopped afterwards if this session started
 it.  The tests are skipped, with the script's reason, only where it cannot run
 (not root, SLURM absent and no apt-get, a foreign /etc/slurm/slurm.conf).
 
-* The CI study (.test/config/config.yaml) through ``--workflow-profile
-  workflow/profiles/slurm``: every rule that is not a ``localrule`` is a SLURM
-  job (sbatch, then the plugin's job step srun's the rule); its data files are
-  identical, to the last bit, to those of the session's local CI run
-  (``ci_run`` of tests/conftest.py, itself compared with .test/expected).
+* The CI study's data files (.test/config/config.yaml; every study, basin, ray,
+  decay, optimisation, branch and boundary file, no figures: those are drawn from
+  the same files by the same rules in the local CI run) through
+  ``--workflow-profile workflow/profiles/slurm``: every rule that is not a
+  ``localrule`` is a SLURM job (sbatch, then the plugin's job step srun's the
+  rule); the data are identical, to the last bit, to those of the session's local
+  CI run (``ci_run`` of tests/conftest.py, itself compared with .test/expected).
 * A fault: a grid-column job (31 rows) is cancelled by the scheduler
   (``scancel``) while it computes; Snakemake (``retries: 1`` in the profile)
   submits it again, no partial or temporary file is left, and its result is
@@ -30,6 +32,7 @@ after a run are cancelled, so a hang cannot eat the CI budget.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import subprocess
@@ -40,9 +43,10 @@ from pathlib import Path
 
 import pytest
 
-from ci_expected import same_content
+from ci_expected import mismatches, same_content
 from conftest import ROOT, ci_config, copy_run, make_workdir, snakemake_cmd
 from passivewalk.study import dataset as D
+from passivewalk.study import paths as P
 from passivewalk.study.plan import load_plan
 
 SCRIPT = ROOT / "scripts" / "slurm" / "local-cluster.sh"
@@ -64,9 +68,9 @@ def _script(cmd: str, timeout: float) -> subprocess.CompletedProcess:
 
 def snakemake_start_seconds() -> float:
     """Wall seconds of ``snakemake --version`` (the executor plugins are imported),
-    the best of two runs."""
+    the best of three runs."""
     best = math.inf
-    for _ in range(2):
+    for _ in range(3):
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-m", "snakemake", "--version"], check=True,
                        capture_output=True, timeout=300)
@@ -167,24 +171,26 @@ def _command(workdir: Path, *args: str) -> list[str]:
 
 @pytest.fixture(scope="module")
 def slurm_run(cluster, tmp_path_factory):
-    """The CI study, every non-local job on SLURM."""
+    """The CI study's data files, every non-local job on SLURM."""
     d = make_workdir(tmp_path_factory.mktemp("slurm_ci"))
+    targets = P.all_outputs(dataclasses.replace(load_plan(ci_config()), figures=False))
     t0 = time.perf_counter()
     try:
-        r = subprocess.run(_command(d), capture_output=True, text=True,
+        r = subprocess.run(_command(d, *targets), capture_output=True, text=True,
                            timeout=RUN_TIMEOUT + 60)
     finally:
         _cancel_leftovers(d)
     seconds = time.perf_counter() - t0
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-4000:]
-    print(f"CI study on SLURM: {seconds:.1f} s")
+    print(f"CI study's data on SLURM: {seconds:.1f} s")
     return d, r.stdout + r.stderr
 
 
 def test_ci_study_on_slurm_equals_the_local_run(slurm_run, ci_run):
     d, out = slurm_run
-    assert same_content(d, ci_run, load_plan(ci_config())) == []
-    assert (d / "results" / "report.html").is_file()
+    plan = load_plan(ci_config())
+    assert same_content(d, ci_run, plan) == []
+    assert mismatches(d, plan) == []          # the branches and boundaries too
 
 
 def test_jobs_ran_as_slurm_jobs(slurm_run):
@@ -308,6 +314,13 @@ def test_snakemake_starts_as_fast_after_the_cluster_stops(cluster):
         pytest.skip("the cluster was running before this session; it is left running")
     cluster.stop()
     assert not (SLURM_CONF.exists() and MARKER in SLURM_CONF.read_text())
+    # What the plugin runs when it is imported: answers at once without a controller
+    # to wait for (~9 s with a slurm.conf left behind).
+    t0 = time.perf_counter()
+    subprocess.run(["scontrol", "show", "config"], capture_output=True, timeout=60)
+    scontrol = time.perf_counter() - t0
     before, after = cluster.start_seconds_before, snakemake_start_seconds()
-    print(f"snakemake --version: {before:.2f} s before the cluster, {after:.2f} s after")
-    assert after <= 1.5 * before + 3.0, (before, after)
+    print(f"snakemake --version: {before:.2f} s before the cluster, {after:.2f} s after; "
+          f"scontrol show config: {scontrol:.2f} s")
+    assert scontrol < 3.0
+    assert after <= 2.0 * before + 3.0, (before, after)

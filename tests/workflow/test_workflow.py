@@ -563,9 +563,39 @@ BAD_CONFIGS = {
 }
 
 
+def _config_error(cfg: dict) -> str:
+    """The message of the Snakefile's own checks of a config, in-process: the schema
+    (Snakefile), then the plan (workflow/rules/common.smk); '' if it passes."""
+    from jsonschema import ValidationError
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    from passivewalk.study._validate import StudyConfigError
+    from passivewalk.study.schema import SCHEMA_PATH
+    try:
+        validate(cfg, str(SCHEMA_PATH), set_default=False)
+        SP.load_plan(cfg)
+    except (WorkflowError, ValidationError, StudyConfigError) as exc:
+        return str(exc)
+    return ""
+
+
+@pytest.mark.parametrize("label", BAD_CONFIGS)
+def test_bad_config_is_rejected_naming_the_problem(label):
+    edit, message = BAD_CONFIGS[label]
+    assert message in _config_error(_bad(edit))
+
+
+#: One bad config of each stage Snakemake checks: the schema (in the Snakefile), a
+#: study's own checks and a cross-reference (the plan, in common.smk).
+IN_SNAKEMAKE = ("unknown key", "stop < start", "basin of no study")
+
+
 def test_bad_configs_fail_before_any_job(tmp_path_factory):
+    assert _config_error(ci_config()) == ""                  # the control
     procs = {}
-    for label, (edit, _) in BAD_CONFIGS.items():
+    for label in IN_SNAKEMAKE:
+        edit, _ = BAD_CONFIGS[label]
         d = make_workdir(tmp_path_factory.mktemp("bad"), _bad(edit))
         cmd = snakemake_cmd(d, "--cores", "1")
         procs[label] = (d, subprocess.Popen(cmd, stdout=subprocess.PIPE,
