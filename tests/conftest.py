@@ -42,6 +42,23 @@ def ci_config() -> dict:
     return copy.deepcopy(_ci_config())
 
 
+@lru_cache(maxsize=1)
+def _schema_validator():
+    from jsonschema import Draft202012Validator
+
+    from passivewalk.study.schema import schema
+    return Draft202012Validator(schema())
+
+
+def check_workflow_config(cfg: dict) -> None:
+    """The workflow's checks of a config, in-process: the schema, as the Snakefile
+    validates it (nothing filled in), then the plan (workflow/rules/common.smk).
+    Raises jsonschema's ``ValidationError`` or ``StudyConfigError`` naming the problem."""
+    from passivewalk.study.plan import load_plan
+    _schema_validator().validate(cfg)
+    load_plan(cfg)
+
+
 def snakemake_cmd(workdir: Path, *args: str) -> list[str]:
     """The command line of Snakemake on this repository's Snakefile in ``workdir``."""
     return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),

@@ -32,13 +32,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ci_expected import mismatches
-from conftest import TEST_CONFIG, ROOT, ci_config, copy_run, count_case, make_workdir, run_snakemake
+from conftest import (TEST_CONFIG, ROOT, check_workflow_config, ci_config, copy_run, count_case,
+                      make_workdir, run_snakemake)
 from passivewalk.study import dataset as D
 from passivewalk.jobs import grid as JG
 from passivewalk.study import config as SC
 from passivewalk.study import plan as SP
 from passivewalk.study import paths as P
-from passivewalk.study import specs as SS
 from passivewalk.study.schema import SCHEMA_PATH
 
 
@@ -156,17 +156,7 @@ def test_job_order_does_not_change_results(ci_run, tmp_path):
 
 # --- configs -----------------------------------------------------------------------
 
-SCHEMA = str(SCHEMA_PATH)
 BASE = ci_config()
-
-
-def _check(cfg):
-    """Validate as the workflow does: schema, then the study checks."""
-    from snakemake.utils import validate
-    validate(cfg, SCHEMA)
-    studies = SP.load_studies(cfg)
-    SS.load_basins(cfg, studies)
-    SC.reproduce_studies(cfg, studies)
 
 
 # Each editable path with values whose outcome is decided *before* the check, from
@@ -268,7 +258,6 @@ def test_semantic_config_checks(path, value, valid):
 def test_random_config_edits_are_accepted_iff_valid(edits):
     """Valid edits pass the workflow's checks; any invalid edit fails, naming its key."""
     import copy
-    from snakemake.exceptions import WorkflowError
     from jsonschema import ValidationError
     count_case("config edits")
     cfg = copy.deepcopy(BASE)
@@ -276,8 +265,8 @@ def test_random_config_edits_are_accepted_iff_valid(edits):
         _apply(cfg, path, value)
     expect_ok = all(v for _, _, v in edits)
     try:
-        _check(cfg)
-    except (WorkflowError, ValidationError, SC.StudyConfigError) as exc:
+        check_workflow_config(cfg)
+    except (ValidationError, SC.StudyConfigError) as exc:
         assert not expect_ok, f"valid edits {edits} rejected: {str(exc)[:300]}"
         msg = str(exc)
         named = {str(k) for path, _, v in edits if not v for k in path if isinstance(k, str)}
@@ -289,11 +278,11 @@ def test_random_config_edits_are_accepted_iff_valid(edits):
 @pytest.mark.parametrize("name", ["../evil", "/abs", "a/b", "x y", ".hidden", ""])
 def test_names_cannot_leave_results(name):
     import copy
-    from snakemake.exceptions import WorkflowError
+    from jsonschema import ValidationError
     cfg = copy.deepcopy(BASE)
     cfg["studies"][name] = cfg["studies"].pop("tiny")
-    with pytest.raises(WorkflowError, match="does not match"):
-        _check(cfg)
+    with pytest.raises(ValidationError, match="does not match"):
+        check_workflow_config(cfg)
 
 
 @pytest.mark.slow

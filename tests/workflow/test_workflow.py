@@ -38,7 +38,8 @@ import pytest
 import yaml
 
 from ci_expected import mismatches, same_content
-from conftest import ROOT, ci_config, make_workdir, run_snakemake, snakemake_cmd
+from conftest import (ROOT, check_workflow_config, ci_config, make_workdir, run_snakemake,
+                      snakemake_cmd)
 from passivewalk.study import dataset as D
 from passivewalk.study import paths as P
 from passivewalk.study import config as SC
@@ -564,18 +565,13 @@ BAD_CONFIGS = {
 
 
 def _config_error(cfg: dict) -> str:
-    """The message of the Snakefile's own checks of a config, in-process: the schema
-    (Snakefile), then the plan (workflow/rules/common.smk); '' if it passes."""
+    """The message of the workflow's checks of a config ('' if it passes)."""
     from jsonschema import ValidationError
-    from snakemake.exceptions import WorkflowError
-    from snakemake.utils import validate
 
     from passivewalk.study._validate import StudyConfigError
-    from passivewalk.study.schema import SCHEMA_PATH
     try:
-        validate(cfg, str(SCHEMA_PATH), set_default=False)
-        SP.load_plan(cfg)
-    except (WorkflowError, ValidationError, StudyConfigError) as exc:
+        check_workflow_config(cfg)
+    except (ValidationError, StudyConfigError) as exc:
         return str(exc)
     return ""
 
