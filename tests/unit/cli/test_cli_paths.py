@@ -214,6 +214,7 @@ def test_numba_opt_default_is_set_unless_the_user_chose(tmp_path):
     assert r.stdout.split() == ["2", "2"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script, args, words", [
     ("bench_stepmap.py", ["--repeats", "3"], '"ratio"'),
     ("fd_step_study.py", ["--quick"], "step h"),
