@@ -130,15 +130,10 @@ def test_bad_arguments():
 def test_a_spine_job_logs_its_progress(caplog):
     """The study's continuation jobs report through the current reporter: the
     spine of the CI study's tiny grid logs a final progress line of its 3 points."""
-    from pathlib import Path
-
-    import yaml
-
     from passivewalk.study import fanout as S
     from passivewalk.study.plan import load_studies
-    cfg = yaml.safe_load((Path(__file__).resolve().parents[3] / ".test" / "config"
-                          / "config.yaml").read_text())
-    tiny = load_studies(cfg)["tiny"]
+    from conftest import ci_config
+    tiny = load_studies(ci_config())["tiny"]
     seed = S.solve_seed(tiny)
     with caplog.at_level(logging.INFO):
         S.solve_spine(tiny, seed)

@@ -10,7 +10,6 @@ import json
 
 import pandas as pd
 import pytest
-import yaml
 
 from passivewalk.jobs.optimize import (TIMING_COLUMNS, problem_of, run_optimize_finish,
                                        run_optimize_start)
@@ -136,8 +135,6 @@ def test_no_feasible_point_is_data(tmp_path):
 
 
 def test_ci_config_has_a_cheap_optimisation():
-    from pathlib import Path
-    cfg = yaml.safe_load((Path(__file__).resolve().parents[3] / ".test" / "config"
-                          / "config.yaml").read_text())
-    for s in load_plan(cfg).optimize.values():
+    from conftest import ci_config
+    for s in load_plan(ci_config()).optimize.values():
         assert len(s.free) <= 2 and s.starts * s.max_evals <= 100
