@@ -20,8 +20,8 @@ import pytest
 from passivewalk import __version__
 from passivewalk.infra import cache as _cache
 from passivewalk.cli import main
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[3]
 
 
 def _json(capsys):
@@ -214,6 +214,7 @@ def test_numba_opt_default_is_set_unless_the_user_chose(tmp_path):
     assert r.stdout.split() == ["2", "2"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script, args, words", [
     ("bench_stepmap.py", ["--repeats", "3"], '"ratio"'),
     ("fd_step_study.py", ["--quick"], "step h"),
