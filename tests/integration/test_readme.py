@@ -34,6 +34,8 @@ TOP = ("src", "tests", "docs", "benchmarks", "scripts", "workflow", "config", ".
 SKIPPED = {
     "python -m pip install -e . && snakemake --cores 2": "installs and runs the main study (~3 min; measured by hand, README)",
     'python -m pip install -e ".[test]" && python -m pytest': "installs and runs this suite",
+    'python -m pytest -m "not slow"': "runs this suite's quick loop (the suite itself)",
+    'python -m pytest -m "not slurm"': "runs this suite without SLURM (the suite itself)",
     "pip install snakemake-executor-plugin-slurm": "installs a package",
     "export PASSIVEWALK_CACHE_DIR=/shared/scratch/$USER/passivewalk-cache":
         "sets a variable in a cluster user's shell (no output)",
