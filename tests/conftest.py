@@ -149,12 +149,44 @@ def ci_run(tmp_path_factory):
     return d
 
 
-#: property-based cases run, by test family (filled by the hypothesis tests)
+#: property-based cases run, by test family (filled by the hypothesis tests; with
+#: pytest-xdist each worker counts its own and sends them to the controller)
 CASES: dict[str, int] = {}
+
+#: The tests that share the CI study's run (``ci_run``, ``tiny_grid``) and the SLURM
+#: module (one cluster, its tests in order) go to one xdist worker: each session
+#: fixture is built once per worker that asks for it.
+_SHARED_RUN = ("ci_run", "tiny_grid")
 
 
 def count_case(name: str) -> None:
     CASES[name] = CASES.get(name, 0) + 1
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.path.name == "test_slurm.py" or any(f in item.fixturenames for f in _SHARED_RUN):
+            item.add_marker(pytest.mark.xdist_group("ci_run"))
+
+
+def pytest_sessionfinish(session, exitstatus):
+    out = getattr(session.config, "workeroutput", None)
+    if out is not None:                      # an xdist worker: report to the controller
+        out["cases"] = dict(CASES)
+
+
+class _WorkerCases:
+    """The controller's side: add each worker's counts (an xdist hook, so registered
+    only where xdist is loaded)."""
+
+    def pytest_testnodedown(self, node, error):
+        for k, v in getattr(node, "workeroutput", {}).get("cases", {}).items():
+            CASES[k] = CASES.get(k, 0) + v
+
+
+def pytest_configure(config):
+    if config.pluginmanager.hasplugin("xdist"):
+        config.pluginmanager.register(_WorkerCases(), "passivewalk-worker-cases")
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
