@@ -145,7 +145,6 @@ def standing_record():
     return rec
 
 
-@pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=UNIFIED)
 def test_verification_rejects_a_walker_that_can_stand_on_torus_feet(standing_record):
     from passivewalk.analyses.optimize.objective import make_problem
