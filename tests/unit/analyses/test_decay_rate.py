@@ -1,0 +1,92 @@
+"""The decay figure's late rate (:func:`late_decay_rate`), recomputed independently.
+
+Synthetic curves with a known rate (and a transient, gaps, failures) pin the
+formula: the mean contraction per step over the second half of the curve.  On the
+paper's gait the rate of the nonlinear decay is compared with the linearised one,
+|J^n e0| from the exact Jacobian's powers (another route to the same number), and
+the caption's claim that it approaches max|lambda| is checked on the linearisation
+over many steps.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from passivewalk.analyses.basin import perturbation_decay
+from passivewalk.analyses.decay import late_decay_rate, solve_decay
+from passivewalk.model.names import STATE_NAMES
+
+
+def _curve(d, steps=None):
+    steps = np.arange(len(d)) if steps is None else np.asarray(steps)
+    return pd.DataFrame({"step": steps, "dist_max": np.asarray(d, float)})
+
+
+@pytest.mark.parametrize("n", [4, 9, 30, 31])
+def test_geometric_curve_gives_its_ratio(n):
+    assert late_decay_rate(_curve(3e-3 * 0.8 ** np.arange(n))) == pytest.approx(0.8, rel=1e-12)
+
+
+def test_only_the_second_half_counts():
+    # 0.5 per step for steps 0..10, then 0.9 per step for 11..21: second half from step 11
+    n = np.arange(22)
+    d = np.where(n <= 10, 0.5 ** n, 0.5 ** 10 * 0.9 ** (n - 10))
+    assert late_decay_rate(_curve(d)) == pytest.approx(0.9, rel=1e-12)
+    # the whole curve's mean rate is something else
+    assert (d[-1] / d[0]) ** (1 / 21) < 0.7
+
+
+def test_gaps_and_failures_are_skipped_by_step_number():
+    n = np.arange(20)
+    d = 0.7 ** n
+    d[5] = np.nan                    # a missing row in the first half
+    d[19] = np.nan                   # the failed last step (NaN distance)
+    d[3] = 0.0                       # exactly on q*: no rate information
+    # finite positive rows: 17 of them, steps 0..18 without 3 and 5; second half from
+    # the ninth of them (step 10) to step 18
+    assert late_decay_rate(_curve(d)) == pytest.approx(0.7, rel=1e-12)
+    steps = [0, 2, 4, 8, 16, 32]     # uneven steps: per step, not per row
+    assert late_decay_rate(_curve(0.9 ** np.array(steps), steps)) == pytest.approx(0.9, rel=1e-12)
+
+
+def test_too_short_is_nan():
+    assert np.isnan(late_decay_rate(_curve([1.0, 0.5, 0.25])))
+    assert np.isnan(late_decay_rate(_curve([1.0, 0.5, np.nan, 0.25, np.nan])))
+    assert late_decay_rate(_curve([1.0, 0.5, 0.25, 0.125])) == pytest.approx(0.5)
+
+
+def _linear_rate(J, e0, n_steps):
+    """late_decay_rate's definition applied to the linearised distances |J^n e0|_max."""
+    d = [np.max(np.abs(e0))]
+    e = e0.copy()
+    for _ in range(n_steps):
+        e = J @ e
+        d.append(np.max(np.abs(e)))
+    m = len(d) // 2
+    return (d[-1] / d[m]) ** (1.0 / (n_steps - m))
+
+
+@pytest.mark.parametrize("pert,n_steps,tol", [({"psi": 1e-4}, 60, 2e-4),
+                                              ({"psi": 0.002}, 60, 2e-3)])
+def test_nonlinear_late_rate_matches_the_linearised_one(gait, preset, pert, n_steps, tol):
+    df = perturbation_decay(gait, preset.params, pert, n_steps=n_steps)
+    assert (df["status"].iloc[1:] == "ok").all()
+    e0 = df[[f"x_{n}" for n in STATE_NAMES]].iloc[0].to_numpy() - gait.state
+    rate = late_decay_rate(df)
+    assert rate == pytest.approx(_linear_rate(gait.jacobian, e0, n_steps), abs=tol)
+    # the decay table of the job carries the same curve
+    frame = solve_decay([("p", pert)], gait.state, preset.params, n_steps=n_steps)
+    assert late_decay_rate(frame) == rate
+
+
+def test_late_rate_approaches_max_abs_eigenvalue(gait):
+    """The caption's claim, on the linearisation (no integration noise): the late rate
+    oscillates about max|lambda| (a complex pair leads) and the oscillation shrinks
+    like 1/n."""
+    e0 = np.zeros(8)
+    e0[1] = 1.0
+    rho = gait.max_abs_eigenvalue
+    errs = [abs(_linear_rate(gait.jacobian, e0, n) - rho) for n in (400, 1600)]
+    assert errs[0] < 2e-3 and errs[1] < 5e-4
