@@ -9,7 +9,6 @@ fitted through the second half of each curve.
 
 from __future__ import annotations
 
-import os
 import re
 
 import numpy as np
@@ -35,14 +34,9 @@ def decay_run(tmp_path_factory):
     studies = SP.load_studies(cfg)
     spec = studies["paper"].to_dict()
     gait = SS.load_gaits(cfg, studies)["paper"].to_dict()
-    old = os.getcwd()
-    os.chdir(d)
-    try:
-        JG.run_seed(spec, "seed.parquet")
-        JD.run_decay(spec, gait, "seed.parquet", "decay.parquet")
-    finally:
-        os.chdir(old)
-    path = str(d / "decay.parquet")
+    seed, path = str(d / "seed.parquet"), str(d / "decay.parquet")
+    JG.run_seed(spec, seed)
+    JD.run_decay(spec, gait, seed, path)
     return read_table(path).to_pandas(), read_metadata(path), path
 
 
