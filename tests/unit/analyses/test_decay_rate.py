@@ -90,3 +90,26 @@ def test_late_rate_approaches_max_abs_eigenvalue(gait):
     rho = gait.max_abs_eigenvalue
     errs = [abs(_linear_rate(gait.jacobian, e0, n) - rho) for n in (400, 1600)]
     assert errs[0] < 2e-3 and errs[1] < 5e-4
+
+
+def test_solve_decay_rows_name_their_perturbation_and_failures(gait, preset):
+    import json
+    perts = [("small", {"psi": 1e-4}), ("off", {"dtheta_sw": 50.0})]
+    frame = solve_decay(perts + [("bank", {"psi": 2.0})], gait.state, preset.params, n_steps=3)
+    small = frame[frame["label"] == "small"]
+    assert list(small["step"]) == [0, 1, 2, 3] and list(small["status"]) == ["start"] + ["ok"] * 3
+    assert (small["reason"] == "").all()
+    assert json.loads(small["perturbation"].iloc[0]) == {"psi": 1e-4}
+    off = frame[frame["label"] == "off"]
+    assert list(off["status"]) == ["start", "stance_liftoff"]
+    assert list(off["reason"]) == ["", "step 1: stance_liftoff"]
+    bank = frame[frame["label"] == "bank"]                  # |psi| >= pi/2: not on the section
+    assert list(bank["step"]) == [0] and list(bank["status"]) == ["invalid_state"]
+    assert bank["reason"].iloc[0].startswith("perturbation cannot be put on the section")
+    assert json.loads(off["perturbation"].iloc[0]) == {"dtheta_sw": 50.0}
+    none = solve_decay(perts, None, None, n_steps=3, no_gait="no gait at the seed")
+    assert list(none["step"]) == [0, 0] and list(none["status"]) == ["no_gait"] * 2
+    assert list(none["reason"]) == ["no gait at the seed"] * 2
+    assert list(none["label"]) == ["small", "off"]
+    assert [json.loads(p) for p in none["perturbation"]] == [{"psi": 1e-4}, {"dtheta_sw": 50.0}]
+    assert str(none["step"].dtype) == "int64"
