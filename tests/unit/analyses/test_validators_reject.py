@@ -153,3 +153,40 @@ def test_problem_from_config_rejects(cfg, words):
 def test_optimize_needs_a_start():
     with pytest.raises(ValueError, match="starts must be >= 1"):
         optimize(make_problem(["W"]), starts=0, progress=None)
+
+
+@pytest.mark.parametrize("text,words", [
+    ("alpha=0.2", "expected NAME=LO:HI"), ("alpha0.1:0.2", "expected NAME=LO:HI"),
+    ("Foo=0:1", "unknown name 'Foo'; known: alpha, R1, W"), ("alpha=a:b", "not numbers: 'a:b'"),
+    ("alpha=0.1:0.2:0.3", "not numbers"), ("alpha=0.3:0.1", "need finite LO <= HI"),
+    ("alpha=0:inf", "need finite LO <= HI"),
+])
+def test_parse_bound_rejects_naming_the_problem(text, words):
+    from passivewalk.analyses.optimize.space import parse_bound
+    with pytest.raises(ParameterError, match=words):
+        parse_bound(text)
+
+
+def test_parse_bound_accepts_an_empty_interval_and_spaces():
+    from passivewalk.analyses.optimize.space import parse_bound
+    assert parse_bound(" W =0.3:0.3") == ("W", (0.3, 0.3))
+
+
+def test_stderr_progress(capsys):
+    from passivewalk.analyses.optimize.run import stderr_progress
+    stderr_progress("evaluation 3: ok")
+    out = capsys.readouterr()
+    assert out.err == "evaluation 3: ok\n" and out.out == ""
+
+
+@pytest.mark.parametrize("suffix", [".parquet", ".csv"])
+def test_write_history_format_and_no_index(tmp_path, suffix):
+    import pandas as pd
+    from passivewalk.analyses.optimize.run import write_history
+    df = pd.DataFrame({"evaluation": [2, 1], "fitness": [0.5, 0.25]}, index=[7, 9])
+    path = tmp_path / f"h{suffix}"
+    assert write_history(df, str(path)) == str(path)
+    back = pd.read_parquet(path) if suffix == ".parquet" else pd.read_csv(path)
+    assert list(back.columns) == ["evaluation", "fitness"]
+    assert back.to_dict("list") == {"evaluation": [2, 1], "fitness": [0.5, 0.25]}
+    assert (path.read_bytes()[:4] == b"PAR1") == (suffix == ".parquet")
