@@ -95,7 +95,9 @@ def test_late_rate_approaches_max_abs_eigenvalue(gait):
 def test_solve_decay_rows_name_their_perturbation_and_failures(gait, preset):
     import json
     perts = [("small", {"psi": 1e-4}), ("off", {"dtheta_sw": 50.0})]
-    frame = solve_decay(perts + [("bank", {"psi": 2.0})], gait.state, preset.params, n_steps=3)
+    frame = solve_decay([perts[0], ("bank", {"psi": 2.0}), perts[1]], gait.state, preset.params,
+                        n_steps=3)
+    assert list(frame.groupby("label", sort=False).groups) == ["small", "bank", "off"]
     small = frame[frame["label"] == "small"]
     assert list(small["step"]) == [0, 1, 2, 3] and list(small["status"]) == ["start"] + ["ok"] * 3
     assert (small["reason"] == "").all()
@@ -113,3 +115,8 @@ def test_solve_decay_rows_name_their_perturbation_and_failures(gait, preset):
     assert list(none["label"]) == ["small", "off"]
     assert [json.loads(p) for p in none["perturbation"]] == [{"psi": 1e-4}, {"dtheta_sw": 50.0}]
     assert str(none["step"].dtype) == "int64"
+    # the step-map options reach the steps
+    from passivewalk.solvers.stepmap import Options
+    short = solve_decay(perts[:1], gait.state, preset.params, n_steps=2,
+                        options=Options(max_steps=5))
+    assert list(short["status"]) == ["start", "max_steps"]
