@@ -39,13 +39,15 @@ def test_only_the_second_half_counts():
 
 
 def test_gaps_and_failures_are_skipped_by_step_number():
-    n = np.arange(20)
-    d = 0.7 ** n
+    # 0.5 per step up to step 11, then 0.7 per step
+    n = np.arange(21)
+    d = np.where(n <= 11, 0.5 ** n, 0.5 ** 11 * 0.7 ** (n - 11))
     d[5] = np.nan                    # a missing row in the first half
-    d[19] = np.nan                   # the failed last step (NaN distance)
+    d[20] = np.nan                   # the failed last step (NaN distance)
     d[3] = 0.0                       # exactly on q*: no rate information
-    # finite positive rows: 17 of them, steps 0..18 without 3 and 5; second half from
-    # the ninth of them (step 10) to step 18
+    # 18 finite positive rows (steps 0..19 without 3 and 5): the second half starts at
+    # the tenth of them, step 11, and ends at step 19 (counting the zero row would
+    # start it at step 10, inside the 0.5 part)
     assert late_decay_rate(_curve(d)) == pytest.approx(0.7, rel=1e-12)
     steps = [0, 2, 4, 8, 16, 32]     # uneven steps: per step, not per row
     assert late_decay_rate(_curve(0.9 ** np.array(steps), steps)) == pytest.approx(0.9, rel=1e-12)
