@@ -105,7 +105,9 @@ def test_solve_decay_rows_name_their_perturbation_and_failures(gait, preset):
     assert (small["reason"] == "").all()
     assert json.loads(small["perturbation"].iloc[0]) == {"psi": 1e-4}
     off = frame[frame["label"] == "off"]
-    assert list(off["status"]) == ["start", "stance_liftoff"]
+    assert list(off["status"]) == ["start", "stance_liftoff"] and list(off["step"]) == [0, 1]
+    assert np.isnan(off["dist_max"].iloc[1]) and np.isnan(off["dist_2"].iloc[1])
+    assert off["dist_2"].iloc[0] >= off["dist_max"].iloc[0] >= 50.0
     assert list(off["reason"]) == ["", "step 1: stance_liftoff"]
     bank = frame[frame["label"] == "bank"]                  # |psi| >= pi/2: not on the section
     assert list(bank["step"]) == [0] and list(bank["status"]) == ["invalid_state"]
@@ -122,3 +124,12 @@ def test_solve_decay_rows_name_their_perturbation_and_failures(gait, preset):
     short = solve_decay(perts[:1], gait.state, preset.params, n_steps=2,
                         options=Options(max_steps=5))
     assert list(short["status"]) == ["start", "max_steps"]
+
+
+def test_perturbation_as_an_array_is_the_same_as_a_dict(gait, preset):
+    d = np.zeros(8)
+    d[1], d[4] = 1e-3, -2e-3
+    a = perturbation_decay(gait, preset.params, d, n_steps=2)
+    b = perturbation_decay(gait, preset.params, {"psi": 1e-3, "dphi": -2e-3}, n_steps=2)
+    pd.testing.assert_frame_equal(a, b)
+    assert len(a) == 3 and a["dist_max"].iloc[0] >= 2e-3      # theta_sw re-solved on the section
