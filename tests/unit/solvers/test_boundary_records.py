@@ -62,3 +62,26 @@ def test_curve_that_cannot_start_says_why():
     assert cur.reason.startswith("no gait next to the boundary at q=0.1: ")
     assert "beyond the edge" in cur.reason
     assert len(cur.points) == 1 and cur.points[0]["q"] == 0.0
+
+
+class _Fast(FoldMap):                    # period doubling at mu = 1 + 5 q^2
+    def __init__(self, mu, q):
+        super().__init__(mu - 5 * q * q)
+
+
+def _fast(q):
+    return BranchProblem(lambda mu: _Fast(mu, q), 2, "mu", n_trivial=1)
+
+
+def test_curve_lost_when_the_event_jumps_or_is_not_found():
+    ev = _pd_event()
+    cur = follow_boundary(_fast, "period_doubling", ev, [0.0, 0.05], q_name="q", max_jump=0.01)
+    assert (cur.kind, cur.q_name, cur.status, len(cur.points)) == ("period_doubling", "q", "lost", 1)
+    assert cur.reason.startswith("period_doubling found 0.0125 away (limit 0.01) near mu=1 at "
+                                 "q=0.05: the curve may turn back in q"), cur.reason
+    # within the default limit (0.05 while nothing has moved yet) the same step is taken
+    ok = follow_boundary(_fast, "period_doubling", ev, [0.0, 0.05], q_name="q")
+    assert ok.status == "ok" and abs(ok.points[1]["value"] - 1.0125) < 1e-10
+    far = follow_boundary(_fast, "period_doubling", ev, [0.0, 0.3], q_name="q", search_points=1)
+    assert far.status == "lost" and len(far.points) == 1
+    assert far.reason.startswith("period_doubling not found near mu=1 at q=0.3"), far.reason
