@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 from passivewalk.analyses.basin import perturbation_decay
-from passivewalk.analyses.decay import late_decay_rate, solve_decay
+from passivewalk.analyses.decay import DECAY_COLUMNS, late_decay_rate, solve_decay
 from passivewalk.model.names import STATE_NAMES
 
 
@@ -119,6 +119,7 @@ def test_solve_decay_rows_name_their_perturbation_and_failures(gait, preset):
     assert list(none["label"]) == ["small", "off"]
     assert [json.loads(p) for p in none["perturbation"]] == [{"psi": 1e-4}, {"dtheta_sw": 50.0}]
     assert str(none["step"].dtype) == "int64"
+    assert list(frame.columns) == list(DECAY_COLUMNS) == list(none.columns)
     # the step-map options reach the steps
     from passivewalk.solvers.stepmap import Options
     short = solve_decay(perts[:1], gait.state, preset.params, n_steps=2,

@@ -187,6 +187,6 @@ def test_write_history_format_and_no_index(tmp_path, suffix):
     path = tmp_path / f"h{suffix}"
     assert write_history(df, str(path)) == str(path)
     back = pd.read_parquet(path) if suffix == ".parquet" else pd.read_csv(path)
-    assert list(back.columns) == ["evaluation", "fitness"]
+    assert list(back.columns) == ["evaluation", "fitness"] and list(back.index) == [0, 1]
     assert back.to_dict("list") == {"evaluation": [2, 1], "fitness": [0.5, 0.25]}
     assert (path.read_bytes()[:4] == b"PAR1") == (suffix == ".parquet")
