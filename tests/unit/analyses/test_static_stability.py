@@ -119,6 +119,7 @@ def test_branch_along_r2_locates_static_stability():
 #: optimiser must reject it.
 STANDS = {"R2": 0.02, "Zcm": 0.135}
 
+
 def test_optimiser_rejects_a_walker_that_can_stand_on_torus_feet():
     from passivewalk.analyses.optimize.objective import Evaluator, make_problem
     assert _stable(0.1236, STANDS["R2"], STANDS["Zcm"])
