@@ -211,15 +211,12 @@ MUTANTS: list[Mutant] = [
            (("solvers/branchcore.py", "            period += r.period\n",
              "            period = r.period\n", 1),),
            ("tests/unit/solvers/test_period_two.py",), kind="numerics"),
-    Mutant("static_boundary_R1_only", "the branches' static-stability boundary Zcm - R1 "
-           "(wrong for R2 > 0)",
-           (("analyses/branches.py", 'return v["Zcm"] - (v["R1"] + v["R2"])',
-             'return v["Zcm"] - v["R1"]', 1),),
-           ("tests/unit/analyses/test_static_stability.py",), kind="analysis"),
-    Mutant("static_margin_R1_only", "static_margin(params) = Zcm - R1 (wrong for R2 > 0)",
-           (("analyses/branches.py", "return params.Zcm - (params.R1 + params.R2)",
-             "return params.Zcm - params.R1", 1),),
-           ("tests/unit/analyses/test_static_stability.py",), kind="analysis"),
+    Mutant("static_margin_R1_only", "the one static margin Zcm - R1 (wrong for R2 > 0), "
+           "used by the branches' boundary and the optimiser",
+           (("model/statics.py", 'return float(v["Zcm"]) - (float(v["R1"]) + float(v["R2"]))',
+             'return float(v["Zcm"]) - float(v["R1"])', 1),),
+           ("tests/unit/analyses/test_static_stability.py", "tests/unit/model/test_statics.py"),
+           kind="analysis"),
     Mutant("verify_friction_inverted", "verification: the max_friction check compares the "
            "wrong way",
            (("analyses/optimize/verify.py",
