@@ -409,11 +409,13 @@ def stance(y0, p, mode, rtol, atol, t_max, max_steps, hip_min, h_max,
                 s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
                 hs_x = _dense_h(Fd, y, s_x, p, 0)
                 h_x = hs_x + floor
-                min_clear = min(min_clear, hs_x)
                 hs_bottom = min(hs_bottom, hs_x)
                 if h_x <= 0.0 and g_prev > 0.0:
                     s_c = _root_on_dense(Fd, y, p, 0, 0.0, s_x, g_prev, h_x, floor)
                     s_event = _crossing_event(Fd, y, s_c, allow_scuff, xs)
+                if floor == 0.0 or s_event > 1.0:
+                    # On another floor a minimum after the landing is not a clearance.
+                    min_clear = min(min_clear, hs_x)
             elif has_max:
                 s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)
                 hs_x = _dense_h(Fd, y, s_x, p, 0)
