@@ -269,6 +269,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     from passivewalk.cli.branch import register as register_branch
     register_branch(sub)
+    from passivewalk.cli.terrain import register as register_terrain
+    register_terrain(sub)
     from passivewalk.cli.optimize import add_optimize_parser
     add_optimize_parser(sub)
     return ap

@@ -1,0 +1,107 @@
+"""``passivewalk terrain``: survival on a rough floor, the mean first-passage time.
+
+Kept apart from cli/main.py (which only registers it): the parser lines and the command.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+
+from passivewalk.cli.args import UsageError, add_model_args, changes as parse_changes
+from passivewalk.cli.branch import jsonable
+
+__all__ = ["register", "cmd_terrain", "parse_sigmas"]
+
+
+def register(sub) -> None:
+    """Add the ``terrain`` subcommand to the subparsers ``sub``."""
+    p = sub.add_parser("terrain", help="mean first-passage time (steps before a fall) on a "
+                                       "floor of random heights, per sigma")
+    add_model_args(p)
+    p.add_argument("--sigma", required=True, metavar="S1,S2,...",
+                   help="standard deviations of the floor height, in leg lengths l "
+                        "(0.001 = 1 mm on a 1 m leg)")
+    p.add_argument("--walkers", type=int, default=200, help="walkers per sigma (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--max-steps", type=int, default=2000,
+                   help="step cap of the direct simulation and length of the "
+                        "quasi-stationary run (default 2000)")
+    p.add_argument("--method", choices=("auto", "direct", "qsd"), default="auto",
+                   help="direct simulation, the quasi-stationary escape rate, or auto: "
+                        "direct, then qsd when walkers reach --max-steps (default)")
+    p.add_argument("--burn-in", type=int, default=None,
+                   help="burn-in of the qsd method in steps (default max-steps / 5)")
+    p.add_argument("--threads", type=int, default=None, help="numba threads")
+    p.add_argument("--curve", action="store_true", help="with --json: the survival curves too")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(func=cmd_terrain)
+
+
+def parse_sigmas(text: str) -> list[float]:
+    """'0.0005,0.001' -> [0.0005, 0.001] (UsageError unless finite numbers >= 0)."""
+    parts = [t for t in text.replace(" ", "").split(",") if t]
+    try:
+        vals = [float(t) for t in parts]
+    except ValueError:
+        raise UsageError(f"--sigma: not a number in {text!r}") from None
+    if not vals or not all(math.isfinite(v) and v >= 0 for v in vals):
+        raise UsageError(f"--sigma needs finite numbers >= 0, got {text!r}")
+    return vals
+
+
+def _progress(quiet: bool, every: float = 5.0):
+    """A progress callback printing to stderr at most once per ``every`` seconds."""
+    if quiet:
+        return None
+    last = [time.monotonic()]
+
+    def report(text: str) -> None:
+        now = time.monotonic()
+        if now - last[0] >= every:
+            last[0] = now
+            print(f"terrain: {text}", file=sys.stderr, flush=True)
+    return report
+
+
+def cmd_terrain(args) -> int:
+    sigmas = parse_sigmas(args.sigma)
+    if args.walkers < 1:
+        raise UsageError("--walkers must be >= 1")
+    if args.max_steps < 1:
+        raise UsageError("--max-steps must be >= 1")
+    if args.burn_in is not None and not 0 <= args.burn_in < args.max_steps:
+        raise UsageError("--burn-in must be in [0, --max-steps)")
+    if args.method != "direct" and args.walkers < 2:
+        args.method = "direct"          # one walker: a plain walk
+    from passivewalk.analyses.gait import solve_gait
+    from passivewalk.analyses.terrain import terrain_mfpt
+    from passivewalk.solvers.options import Options
+    from passivewalk.solvers.rough import RoughFloor
+    from passivewalk.solvers.stepmap import Walker
+    try:
+        opts = Options(rtol=args.rtol, atol=args.atol, t_max=3.0)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    sol = solve_gait(args.preset, parse_changes(args.set), options=opts)
+    if sol.status != "ok":
+        print(f"passivewalk: no gait: {sol.status} ({sol.reason})", file=sys.stderr)
+        return 1
+    system = RoughFloor(Walker(sol.params, opts), sol.fixed_point.state, threads=args.threads)
+    progress = _progress(args.quiet)
+    results = [terrain_mfpt(system, s, args.walkers, args.seed, args.max_steps, args.method,
+                            args.burn_in, progress) for s in sigmas]
+    if args.json:
+        print(json.dumps(jsonable({"preset": args.preset, "changes": parse_changes(args.set),
+                                    "results": [r.to_dict(curve=args.curve)
+                                                for r in results]})))
+        return 0
+    for r in results:
+        print(f"sigma {r.sigma:g}: mfpt {r.mfpt:.6g}  stderr {r.stderr:.3g}  median {r.median:g}  "
+              f"capped {r.capped}  walkers {r.walkers}  method {r.method}  ({r.status})")
+        print("  falls: " + ", ".join(f"{k} {v}" for k, v in r.falls.items()))
+        print(f"  {r.reason}")
+    return 0
+
