@@ -29,7 +29,7 @@ import numpy as np
 
 from passivewalk.model.dynamics import N_STATE
 from passivewalk.solvers import integrator as I
-from passivewalk.solvers.stepmap import N_STEP_INFO, Walker, _step_kernel
+from passivewalk.solvers.stepmap import N_STEP_INFO, STATUS_NAMES, Walker, _step_kernel
 from passivewalk.solvers.threads import thread_count
 
 __all__ = ["CAUSES", "ALIVE", "RoughFloor", "advance_kernel", "fall_cause"]
@@ -40,24 +40,29 @@ CAUSES = ("alive", "no_heelstrike", "trip", "scuff", "liftoff", "no_separation",
 ALIVE = 0
 
 
+def _cause_table() -> np.ndarray:
+    """Fall cause code by step-map status (7, ``other``, for the statuses not listed)."""
+    t = np.full(max(STATUS_NAMES) + 1, 7, dtype=np.int64)
+    for st, name in ((I.STATUS_OK, "alive"), (I.STATUS_MAX_TIME, "no_heelstrike"),
+                     (I.STATUS_TRIP, "trip"), (I.STATUS_SCUFF, "scuff"),
+                     (I.STATUS_LIFTOFF, "liftoff"), (I.STATUS_NO_SEPARATION, "no_separation"),
+                     (I.STATUS_FELL, "fell")):
+        t[st] = CAUSES.index(name)
+    return t
+
+
+_CAUSE_OF_STATUS = _cause_table()
+_SCUFF = CAUSES.index("scuff")
+
+
 @nb.njit(cache=True, nogil=True)
 def fall_cause(status, min_clear):
     """The fall cause code (index into ``CAUSES``) of a step's status and min clearance;
     ALIVE (0) for a completed step."""
-    if status == I.STATUS_OK:
-        return 3 if min_clear < 0.0 else ALIVE
-    if status == I.STATUS_MAX_TIME:
-        return 1
-    if status == I.STATUS_TRIP:
-        return 2
-    if status == I.STATUS_SCUFF:
-        return 3
-    if status == I.STATUS_LIFTOFF:
-        return 4
-    if status == I.STATUS_NO_SEPARATION:
-        return 5
-    if status == I.STATUS_FELL:
-        return 6
+    if status == I.STATUS_OK and min_clear < 0.0:
+        return _SCUFF
+    if 0 <= status < _CAUSE_OF_STATUS.shape[0]:
+        return _CAUSE_OF_STATUS[status]
     return 7
 
 
