@@ -108,10 +108,10 @@ MUTANTS: list[Mutant] = [
     Mutant("clearance_sampled", "clearance read off the integrator steps, not located on the dense output",
            (("solvers/integrator.py", "                s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)\n"
              "                hs_x = _dense_h(Fd, y, s_x, p, 0)\n                h_x = hs_x + floor\n"
-             "                min_clear",
+             "                hs_bottom",
              "                s_x = _root_on_dense(Fd, y, p, 1, 0.0, 1.0, gd_prev, gd_new)\n"
              "                hs_x = min(g_prev, g_new) - floor\n                h_x = hs_x + floor\n"
-             "                min_clear", 1),),
+             "                hs_bottom", 1),),
            ("tests/unit/model/test_independent.py", "tests/unit/solvers/test_stepmap.py"), kind="numerics",
            old_tests=("tests/test_stepmap.py::test_recorded_trajectory_ends_on_the_ground",)),
     Mutant("eigenvalues_sorted_by_real_part", "eigenvalues ordered by real part: the dominant modulus is lost",
