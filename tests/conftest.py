@@ -12,6 +12,9 @@ compare against.
 from __future__ import annotations
 
 import copy
+import fcntl
+import json
+import os
 import shutil
 import subprocess
 import sys
@@ -114,14 +117,29 @@ def gait(walker, preset):
     return fp
 
 
-@pytest.fixture(scope="session")
-def tiny_grid(tmp_path_factory):
-    """The CI study's 'tiny' grid computed in-process by the grid jobs (seed, spine,
-    each column job, aggregate): (study spec dict, part paths, aggregate path).  Read
-    it only; copy it to change it."""
+def once_per_run(tmp_path_factory, name: str, build):
+    """``build(directory)`` run once for the whole test run, every xdist worker included:
+    the first worker to ask builds it under a lock in the temporary directory the
+    workers share; the others wait for it and read its (JSON) result.  A build that
+    failed leaves no result, and the next one to ask tries again."""
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent                       # shared by the workers of this run
+    d, done = base / name, base / f"{name}.json"
+    with open(base / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)         # released when the file closes
+        if done.is_file():
+            return json.loads(done.read_text())
+        shutil.rmtree(d, ignore_errors=True)
+        d.mkdir()
+        value = build(d)
+        done.write_text(json.dumps(value))
+        return value
+
+
+def _build_tiny_grid(d: Path) -> list:
     from passivewalk.jobs import grid as JG
     from passivewalk.study.plan import load_studies
-    d = tmp_path_factory.mktemp("tiny_grid")
     study = load_studies(ci_config())["tiny"]
     spec = study.to_dict()
     JG.run_seed(spec, str(d / "seed.parquet"))
@@ -130,32 +148,46 @@ def tiny_grid(tmp_path_factory):
     for k in range(study.n_jobs):
         out = d / "dataset" / f"study=tiny/part-{k}.parquet"
         JG.run_column(spec, study.job_columns(k), str(d / "spine.parquet"), str(out))
-        parts.append(out)
+        parts.append(str(out))
     agg = d / "tiny.parquet"
-    JG.run_aggregate(spec, [str(p) for p in parts], str(agg))
-    return spec, parts, agg
+    JG.run_aggregate(spec, parts, str(agg))
+    return [spec, parts, str(agg)]
 
 
 @pytest.fixture(scope="session")
-def ci_run(tmp_path_factory):
-    """The CI study run once by Snakemake from scratch (``--cores 2``, two threads per
-    spine/column job): its run directory.  Tests read it; a test that changes files
-    works on a :func:`copy_run` of it."""
-    d = make_workdir(tmp_path_factory.mktemp("ci_run"))
+def tiny_grid(tmp_path_factory):
+    """The CI study's 'tiny' grid computed in-process by the grid jobs (seed, spine,
+    each column job, aggregate), once per test run: (study spec dict, part paths,
+    aggregate path).  Read it only; copy it to change it."""
+    spec, parts, agg = once_per_run(tmp_path_factory, "tiny_grid", _build_tiny_grid)
+    return spec, [Path(q) for q in parts], Path(agg)
+
+
+def _build_ci_run(d: Path) -> str:
+    d = make_workdir(d)
     t0 = time.perf_counter()
     r = run_snakemake(d, "--cores", "2", "--set-threads", "column=2", "spine=2")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     print(f"CI study (--cores 2): {time.perf_counter() - t0:.1f} s")
-    return d
+    return str(d)
+
+
+@pytest.fixture(scope="session")
+def ci_run(tmp_path_factory):
+    """The CI study run by Snakemake from scratch (``--cores 2``, two threads per
+    spine/column job), once per test run: its run directory.  Tests read it; a test
+    that changes files works on a :func:`copy_run` of it."""
+    return Path(once_per_run(tmp_path_factory, "ci_run", _build_ci_run))
 
 
 #: property-based cases run, by test family (filled by the hypothesis tests; with
 #: pytest-xdist each worker counts its own and sends them to the controller)
 CASES: dict[str, int] = {}
 
-#: The tests that share the CI study's run (``ci_run``, ``tiny_grid``) and the SLURM
-#: module (one cluster, its tests in order) go to one xdist worker: each session
-#: fixture is built once per worker that asks for it.
+#: xdist groups (each group's tests run on one worker, in order): the tests that read
+#: the CI study's run or the tiny grid (built once per run: :func:`once_per_run`), and
+#: the SLURM module (one cluster, its tests in order).  The SLURM run mostly waits for
+#: the cluster, so it overlaps the other group's work on another worker.
 _SHARED_RUN = ("ci_run", "tiny_grid")
 
 
@@ -163,10 +195,24 @@ def count_case(name: str) -> None:
     CASES[name] = CASES.get(name, 0) + 1
 
 
+def _group(item) -> str | None:
+    if item.path.name == "test_slurm.py":
+        return "slurm"
+    if any(f in item.fixturenames for f in _SHARED_RUN):
+        return "ci_run"
+    return None
+
+
 def pytest_collection_modifyitems(config, items):
+    """Mark the groups, and run them first (the SLURM module, the longest chain and
+    mostly waiting, then the shared runs; each keeps its order): xdist hands work out
+    in collection order, so they start at once and the rest fills in around them."""
+    rank = {"slurm": 0, "ci_run": 1, None: 2}
     for item in items:
-        if item.path.name == "test_slurm.py" or any(f in item.fixturenames for f in _SHARED_RUN):
-            item.add_marker(pytest.mark.xdist_group("ci_run"))
+        g = _group(item)
+        if g:
+            item.add_marker(pytest.mark.xdist_group(g))
+    items.sort(key=lambda item: rank[_group(item)])
 
 
 def pytest_sessionfinish(session, exitstatus):
