@@ -230,6 +230,18 @@ class _WorkerCases:
             CASES[k] = CASES.get(k, 0) + v
 
 
+def pytest_sessionstart(session):
+    """With xdist workers, fill the compile cache once before they start
+    (``passivewalk warm``: the kernel groups in two processes; on a filled cache a
+    probe that compiles nothing), so that the workers do not each compile the same
+    kernels.  A failed warm-up only costs time: every test compiles what it needs."""
+    if os.environ.get("PYTEST_XDIST_WORKER") or not getattr(session.config.option,
+                                                               "numprocesses", None):
+        return
+    subprocess.run([sys.executable, "-m", "passivewalk", "warm"], capture_output=True,
+                   timeout=600, check=False)
+
+
 def pytest_configure(config):
     if config.pluginmanager.hasplugin("xdist"):
         config.pluginmanager.register(_WorkerCases(), "passivewalk-worker-cases")
