@@ -12,7 +12,7 @@ import sys
 from passivewalk.cli.args import (UsageError, add_model_args, changes as parse_changes,
                                   jsonable)
 
-__all__ = ["register", "cmd_branch", "jsonable"]
+__all__ = ["register", "cmd_branch"]
 
 
 def register(sub) -> None:

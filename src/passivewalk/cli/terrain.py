@@ -10,8 +10,7 @@ import math
 import sys
 import time
 
-from passivewalk.cli.args import UsageError, add_model_args, changes as parse_changes
-from passivewalk.cli.branch import jsonable
+from passivewalk.cli.args import UsageError, add_model_args, changes as parse_changes, jsonable
 
 __all__ = ["register", "cmd_terrain", "parse_sigmas"]
 
